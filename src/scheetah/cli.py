@@ -1,0 +1,151 @@
+"""``scheetah``: the one command. Thin: parse, call, report."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from scheetah import __version__
+from scheetah.config import add_config_args, config_from_args
+
+
+class UserError(Exception):
+    """Bad input from the user: reported as one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, no usage dump
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+def _cmd_render(args: argparse.Namespace) -> int:
+    from scheetah.render import RenderConfig, render
+
+    cfg = config_from_args(RenderConfig, args)
+    if cfg.width <= 0 or cfg.height <= 0 or cfg.fps <= 0 or cfg.strip_frames <= 0:
+        raise UserError("--width, --height, --fps and --strip-frames must be positive")
+    if cfg.stand_seconds <= 0 or cfg.drop_seconds <= 0:
+        raise UserError("--stand-seconds and --drop-seconds must be positive")
+    paths = render(cfg)
+    for kind, path in paths.items():
+        print(f"{kind:>6}: {path}")
+    return 0
+
+
+def _cmd_model_export(args: argparse.Namespace) -> int:
+    from scheetah.robot import robot_urdf, scene_mjcf
+
+    text = scene_mjcf(args.robot) if args.format == "mjcf" else robot_urdf(args.robot)
+    out = Path(args.out)
+    if out.is_dir():
+        raise UserError(f"--out {out} is a directory; give a file name")
+    _write_atomic(out, text)
+    print(out)
+    return 0
+
+
+def _cmd_model_write(args: argparse.Namespace) -> int:
+    from scheetah.robot.files import write_model_files
+
+    for path in write_model_files(Path(args.dir)):
+        print(path)
+    return 0
+
+
+def _cmd_model_info(args: argparse.Namespace) -> int:
+    import mujoco
+
+    from scheetah.robot import load_model
+
+    model = load_model(args.robot)
+    info = {
+        "robot": args.robot,
+        "total_mass": round(float(sum(model.body_mass)), 4),
+        "actuated_joints": [model.actuator(i).name for i in range(model.nu)],
+        "bodies": [model.body(i).name for i in range(1, model.nbody)],
+        "collision_geoms": [
+            model.geom(i).name for i in range(model.ngeom) if model.geom_contype[i] and model.geom(i).name
+        ],
+        "timestep": float(model.opt.timestep),
+        "mujoco": mujoco.__version__,
+    }
+    print(json.dumps(info, indent=2))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from scheetah.render import RenderConfig
+    from scheetah.robot.spec import VARIANTS
+
+    parser = _Parser(
+        prog="scheetah",
+        description="The S-Cheetah quadruped with a 3-DOF active spine: model, training, evaluation.",
+    )
+    parser.add_argument("--version", action="version", version=f"scheetah {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    render = sub.add_parser(
+        "render",
+        help="film the robot standing, then dropped from 2 m, to an MP4 and a PNG strip (offscreen)",
+        description="Film the robot standing at home, then dropped from --drop-height, offscreen "
+        "with MuJoCo's renderer: writes an MP4, a PNG strip and a still picture into --out.",
+    )
+    add_config_args(render, RenderConfig, choices={"robot": VARIANTS})
+    render.set_defaults(func=_cmd_render)
+
+    model = sub.add_parser("model", help="the robot model: export it, write its files, describe it")
+    msub = model.add_subparsers(dest="model_command", required=True, parser_class=_Parser)
+    export = msub.add_parser(
+        "export",
+        help="write one standalone MJCF or URDF file of a robot variant",
+        description="Write one standalone file: MJCF (robot on a floor, loads with "
+        "mujoco.MjModel.from_xml_path) or URDF (loads with pybullet.loadURDF).",
+    )
+    export.add_argument("--robot", choices=VARIANTS, default="spine", help="robot variant (default: spine)")
+    export.add_argument(
+        "--format", choices=("mjcf", "urdf"), default="mjcf", help="file format (default: mjcf)"
+    )
+    export.add_argument("--out", required=True, help="file to write")
+    export.set_defaults(func=_cmd_model_export)
+
+    write = msub.add_parser(
+        "write",
+        help="regenerate the committed model folders (robot.xml, scene.xml, robot.urdf per variant)",
+    )
+    write.add_argument("--dir", default="models", help="where the model folders go (default: models)")
+    write.set_defaults(func=_cmd_model_write)
+
+    info = msub.add_parser("info", help="print the compiled model's mass, joints and bodies as JSON")
+    info.add_argument("--robot", choices=VARIANTS, default="spine", help="robot variant (default: spine)")
+    info.set_defaults(func=_cmd_model_info)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except BrokenPipeError:  # output piped into `head` and closed: not an error
+        sys.stderr = open(os.devnull, "w")  # noqa: SIM115
+        return 0
+    except (UserError, ValueError, OSError) as exc:
+        print(f"scheetah {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"scheetah {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
