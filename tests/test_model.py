@@ -231,6 +231,10 @@ def test_drop_from_two_metres_comes_to_rest(model):
         speeds.append(np.abs(data.qvel[:6]).max())
     assert warnings(data) == 0
     assert deepest > -0.03
+    if data.qpos[2] < 0.2:  # it came to rest on its back or side: the trunk sensors say so
+        mujoco.mj_forward(model, data)
+        trunk = [data.sensordata[model.sensor(f"{g}_contact").adr[0]] for g in ("trunk_front", "trunk_rear")]
+        assert max(trunk) >= 1
     assert max(speeds) > 5.0  # it really fell (about 6.3 m/s at impact)
     assert max(speeds[-40:]) < 0.05  # and is at rest over the last 0.2 s
 
@@ -247,14 +251,16 @@ def test_sensors_read_the_state():
 
     assert sensor("imu_quat") == pytest.approx(data.xquat[model.body("trunk_front").id], abs=1e-9)
     assert np.linalg.norm(sensor("imu_acc")) == pytest.approx(9.81, abs=0.3)  # standing: gravity only
-    for leg in spec.LEGS:
-        assert sensor(f"{leg}_touch")[0] > 20.0  # each foot carries part of 194 N
-    assert sum(sensor(f"{leg}_touch")[0] for leg in spec.LEGS) == pytest.approx(19.72 * 9.81, rel=0.05)
+    normal = [sensor(f"{leg}_contact")[1] for leg in spec.LEGS]  # found, then force (normal first)
+    assert all(sensor(f"{leg}_contact")[0] >= 1 for leg in spec.LEGS)
+    assert min(normal) > 20.0  # each foot carries part of 194 N
+    assert sum(normal) == pytest.approx(19.72 * 9.81, rel=0.05)
+    assert all(sensor(f"{g}_contact")[0] == 0 for g in spec.CONTACT_GEOMS)  # standing: feet only
     for name in spec.joint_names("spine"):
         assert sensor(f"{name}_pos")[0] == pytest.approx(data.qpos[model.joint(name).qposadr[0]])
     data = home(model, height=2.0)
     mujoco.mj_forward(model, data)
-    assert all(sensor(f"{leg}_touch")[0] == 0.0 for leg in spec.LEGS)  # in the air
+    assert all(sensor(f"{leg}_contact")[0] == 0.0 for leg in spec.LEGS)  # in the air
 
 
 def test_home_keyframe_is_default_pose(model):

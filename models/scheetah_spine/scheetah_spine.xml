@@ -132,10 +132,22 @@
     <gyro name="imu_gyro" site="imu" />
     <accelerometer name="imu_acc" site="imu" />
     <velocimeter name="imu_vel" site="imu" />
-    <touch name="FL_touch" site="FL_foot" />
-    <touch name="FR_touch" site="FR_foot" />
-    <touch name="RL_touch" site="RL_foot" />
-    <touch name="RR_touch" site="RR_foot" />
+    <contact name="FL_contact" geom1="FL_foot" num="1" data="found force" />
+    <contact name="FR_contact" geom1="FR_foot" num="1" data="found force" />
+    <contact name="RL_contact" geom1="RL_foot" num="1" data="found force" />
+    <contact name="RR_contact" geom1="RR_foot" num="1" data="found force" />
+    <contact name="trunk_front_contact" geom1="trunk_front" num="1" data="found" />
+    <contact name="yaw_link_contact" geom1="yaw_link" num="1" data="found" />
+    <contact name="pitch_link_contact" geom1="pitch_link" num="1" data="found" />
+    <contact name="trunk_rear_contact" geom1="trunk_rear" num="1" data="found" />
+    <contact name="FL_thigh_contact" geom1="FL_thigh" num="1" data="found" />
+    <contact name="FR_thigh_contact" geom1="FR_thigh" num="1" data="found" />
+    <contact name="RL_thigh_contact" geom1="RL_thigh" num="1" data="found" />
+    <contact name="RR_thigh_contact" geom1="RR_thigh" num="1" data="found" />
+    <contact name="FL_calf_contact" geom1="FL_calf" num="1" data="found" />
+    <contact name="FR_calf_contact" geom1="FR_calf" num="1" data="found" />
+    <contact name="RL_calf_contact" geom1="RL_calf" num="1" data="found" />
+    <contact name="RR_calf_contact" geom1="RR_calf" num="1" data="found" />
     <jointpos name="FL_hip_pos" joint="FL_hip" />
     <jointpos name="FL_thigh_pos" joint="FL_thigh" />
     <jointpos name="FL_calf_pos" joint="FL_calf" />

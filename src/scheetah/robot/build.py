@@ -182,8 +182,19 @@ def robot_mjcf(variant: str = "spine") -> str:
         attrs = {"name": name}
         attrs |= {"objtype": "site", "objname": "imu"} if kind == "framequat" else {"site": "imu"}
         ET.SubElement(sensors, kind, attrs)
+    # Contacts in fixed-size slots. The robot touches nothing but the floor (no self-collision),
+    # so "any contact of this geom/body" is "on the floor". Feet: count and force in the contact
+    # frame (normal first); the other geoms: count only, for falls and undesired contacts.
     for leg in spec.LEGS:
-        ET.SubElement(sensors, "touch", {"name": f"{leg}_touch", "site": f"{leg}_foot"})
+        ET.SubElement(
+            sensors,
+            "contact",
+            {"name": f"{leg}_contact", "geom1": f"{leg}_foot", "num": "1", "data": "found force"},
+        )
+    for geom in spec.CONTACT_GEOMS:
+        ET.SubElement(
+            sensors, "contact", {"name": f"{geom}_contact", "geom1": geom, "num": "1", "data": "found"}
+        )
     for name in spec.joint_names(variant):
         ET.SubElement(sensors, "jointpos", {"name": f"{name}_pos", "joint": name})
     for name in spec.joint_names(variant):

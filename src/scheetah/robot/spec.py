@@ -192,6 +192,18 @@ THIGH_RADIUS = 0.022
 CALF_RADIUS = 0.013
 
 
+CONTACT_GEOMS: tuple[str, ...] = (
+    "trunk_front",
+    "yaw_link",
+    "pitch_link",
+    "trunk_rear",
+    *(f"{leg}_thigh" for leg in LEGS),
+    *(f"{leg}_calf" for leg in LEGS),
+)
+"""Collision geoms besides the feet whose floor contacts the model reports (falls, undesired
+contacts), each as a sensor ``<geom>_contact``."""
+
+
 def default_angle(joint: str) -> float:
     """Default angle of an actuated joint by its full name (``FL_thigh``, ``yaw_spine``)."""
     return DEFAULT_POSE["spine"] if joint.endswith("_spine") else DEFAULT_POSE[joint.split("_")[1]]
