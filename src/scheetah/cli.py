@@ -42,6 +42,26 @@ def _cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from scheetah import bench
+
+    cfg = config_from_args(bench.BenchConfig, args)
+    if cfg.num_envs < 1 or cfg.seconds <= 0 or cfg.naive_envs < 1 or cfg.train_iterations < 0:
+        raise UserError("--num-envs, --seconds and --naive-envs must be positive, --train-iterations >= 0")
+    try:
+        hidden = [int(h) for h in cfg.hidden_dims.split(",")]
+    except ValueError:
+        raise UserError(f"--hidden-dims must be comma-separated integers, got {cfg.hidden_dims!r}") from None
+    if not hidden or min(hidden) < 1:
+        raise UserError("--hidden-dims must be positive integers")
+    result = bench.run(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    print(bench.table(result))
+    if args.json:
+        bench.write_json(result, args.json)
+        print(f"json: {args.json}")
+    return 0
+
+
 def _cmd_model_export(args: argparse.Namespace) -> int:
     from scheetah.robot import robot_urdf, scene_mjcf
 
@@ -102,6 +122,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_config_args(render, RenderConfig, choices={"robot": VARIANTS})
     render.set_defaults(func=_cmd_render)
+
+    from scheetah.bench import BenchConfig
+
+    bench = sub.add_parser(
+        "bench",
+        help="physics steps/s of the bare engine, the env, a naive loop and PPO training, in one run",
+        description="Measure, on one model, num_envs and thread count: ceiling (bare mujoco.rollout / "
+        "mujoco.batch), env (the full environment step), naive (a Python loop of mj_step), train (whole "
+        "PPO iterations), and their ratios. Prints a table; --json writes the numbers.",
+    )
+    add_config_args(bench, BenchConfig, choices={"robot": VARIANTS})
+    bench.add_argument("--json", metavar="FILE", help="also write the results as flat JSON")
+    bench.set_defaults(func=_cmd_bench)
 
     model = sub.add_parser("model", help="the robot model: export it, write its files, describe it")
     msub = model.add_subparsers(dest="model_command", required=True, parser_class=_Parser)

@@ -1,0 +1,1 @@
+"""Environments: the batched locomotion VecEnv and a Gymnasium single-robot view."""

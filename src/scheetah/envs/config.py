@@ -1,0 +1,94 @@
+"""The environment's configuration: every field a user can set, with its docstring."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from scheetah.mdp import rewards as R
+from scheetah.mdp.commands import CommandConfig
+
+
+@dataclass
+class DomainRandConfig:
+    """Per-robot randomisation, each part switchable; ranges from robot_lab's defaults."""
+
+    friction: bool = True
+    """Randomise the foot-floor friction coefficient at every reset."""
+    friction_range: tuple[float, float] = (0.3, 1.0)
+    """Range of the sliding friction coefficient."""
+    base_mass: bool = True
+    """Add a payload to the base (front trunk) at every reset."""
+    base_mass_range: tuple[float, float] = (-1.0, 3.0)
+    """Added base mass, kg."""
+    link_mass: bool = True
+    """Scale every other link's mass (and inertia) at every reset."""
+    link_mass_scale: tuple[float, float] = (0.7, 1.3)
+    """Range of the link mass scale."""
+    com: bool = True
+    """Shift the base's centre of mass at every reset."""
+    com_range: float = 0.05
+    """Half-width of the centre-of-mass shift on each axis, m."""
+    gains: bool = True
+    """Scale each actuator's Kp and Kd at every reset."""
+    gain_scale: tuple[float, float] = (0.5, 2.0)
+    """Range of the gain scale."""
+    push: bool = True
+    """Push robots by changing their base velocity now and then."""
+    push_interval_s: tuple[float, float] = (10.0, 15.0)
+    """Seconds between pushes of a robot."""
+    push_velocity: float = 0.5
+    """Half-width of the horizontal velocity change of a push, m/s."""
+
+    @classmethod
+    def off(cls) -> DomainRandConfig:
+        return cls(friction=False, base_mass=False, link_mass=False, com=False, gains=False, push=False)
+
+
+def default_rewards() -> dict[str, R.RewardTerm]:
+    """A plain velocity-tracking reward set (robot_lab's base terms); the paper's tasks add theirs."""
+    return {
+        "track_lin_vel_xy_exp": R.RewardTerm(R.track_lin_vel_xy_exp, 3.0, {"std": 0.5}),
+        "track_ang_vel_z_exp": R.RewardTerm(R.track_ang_vel_z_exp, 1.5, {"std": 0.5}),
+        "lin_vel_z_l2": R.RewardTerm(R.lin_vel_z_l2, -2.0),
+        "ang_vel_xy_l2": R.RewardTerm(R.ang_vel_xy_l2, -0.05),
+        "flat_orientation_l2": R.RewardTerm(R.flat_orientation_l2, -2.0),
+        "action_rate_l2": R.RewardTerm(R.action_rate_l2, -0.01),
+        "joint_torques_l2": R.RewardTerm(R.joint_torques_l2, -2.5e-5),
+        "undesired_contacts": R.RewardTerm(R.undesired_contacts, -1.0),
+        "feet_air_time": R.RewardTerm(R.feet_air_time, 0.5, {"threshold": 0.06}),
+    }
+
+
+@dataclass
+class EnvConfig:
+    """The batched locomotion environment."""
+
+    robot: str = "spine"
+    """Robot variant: spine (15 actions) or rigid (12 actions)."""
+    num_envs: int = 4096
+    """Robots simulated together."""
+    threads: int = 0
+    """Physics threads; 0 uses every core."""
+    seed: int = 0
+    """Seed of every random draw of the environment."""
+    episode_length_s: float = 20.0
+    """Episode length; reaching it is a time-out, not a failure."""
+    decimation: int = 4
+    """Physics steps per control step (0.005 s x 4 = 50 Hz)."""
+    action_clip: float = 100.0
+    """Actions are clipped to ±this before scaling (robot_lab)."""
+    observation_noise: bool = True
+    """Add the layout's noise to the policy observations."""
+    reset_mode: str = "stand"
+    """``stand``: at home with joint noise; ``fall``: free fall from ``fall_height``."""
+    joint_noise: float = 0.1
+    """Half-width of the uniform noise on the joint angles at reset, rad."""
+    fall_height: float = 2.0
+    """Base height of a ``fall`` reset, m."""
+    fall_orientation: str = "random"
+    """``random`` (uniform over all rotations, up to full inversions) or ``ROLL,PITCH`` in degrees."""
+    contact_grace_s: float = 0.1
+    """Trunk/spine/thigh floor contacts end an episode only after this long since the reset."""
+    commands: CommandConfig = field(default_factory=CommandConfig)
+    randomization: DomainRandConfig = field(default_factory=DomainRandConfig)
+    rewards: dict = field(default_factory=default_rewards)

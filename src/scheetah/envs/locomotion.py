@@ -1,0 +1,316 @@
+"""The batched locomotion environment: rsl-rl's ``VecEnv`` over :class:`~scheetah.sim.batch.BatchSim`.
+
+One control step: actions -> joint targets (``q* = q_default + scale * a``) -> 4 physics substeps in
+C with the motors' controllers inside the engine -> state -> foot timers -> rewards ->
+terminations -> resets -> observations. Everything after the physics is vectorised torch over
+the batch; nothing loops over robots.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch
+from rsl_rl.env import VecEnv
+from tensordict import TensorDict
+
+from scheetah.envs.config import EnvConfig
+from scheetah.mdp import observations as obs
+from scheetah.mdp import terminations
+from scheetah.mdp.commands import sample as sample_commands
+from scheetah.mdp.math import euler_quat, quat_mul, quat_rotate_inverse, random_quat, yaw_quat
+from scheetah.mdp.state import FootTimers, State
+from scheetah.robot import spec
+from scheetah.sim.batch import BatchSim
+
+
+def _f32(a: np.ndarray) -> torch.Tensor:
+    return torch.from_numpy(np.asarray(a, dtype=np.float32))
+
+
+class LocomotionEnv(VecEnv):
+    """``num_envs`` robots, each alone on its own floor, stepped together."""
+
+    def __init__(self, cfg: EnvConfig | None = None):
+        cfg = cfg or EnvConfig()
+        spec.check_variant(cfg.robot)
+        if cfg.num_envs < 1 or cfg.decimation < 1 or cfg.episode_length_s <= 0:
+            raise ValueError("num_envs and decimation must be positive, episode_length_s > 0")
+        if cfg.reset_mode not in ("stand", "fall"):
+            raise ValueError(f"unknown reset_mode {cfg.reset_mode!r}: choose stand or fall")
+        self.cfg = cfg
+        self.device = "cpu"
+        self.sim = BatchSim(cfg.robot, cfg.num_envs, nthread=cfg.threads or None, substeps=cfg.decimation)
+        self.num_envs = cfg.num_envs
+        self.joint_names = self.sim.joint_names
+        self.num_actions = len(self.joint_names)
+        self.physics_dt = float(self.sim.model.opt.timestep)
+        self.dt = self.physics_dt * cfg.decimation
+        self.max_episode_length = math.ceil(cfg.episode_length_s / self.dt)
+        self.generator = torch.Generator().manual_seed(cfg.seed)
+        self.np_rng = np.random.default_rng(cfg.seed)
+        self._fall_rp = self._parse_orientation(cfg.fall_orientation)
+
+        n, a = self.num_envs, self.num_actions
+        self.default_joint_pos = torch.tensor([spec.default_angle(j) for j in self.joint_names])
+        self.action_scale = torch.tensor([spec.action_scale(j) for j in self.joint_names])
+        self.ctrl_lo = _f32(self.sim.ctrl_range[:, 0])
+        self.ctrl_hi = _f32(self.sim.ctrl_range[:, 1])
+        self.episode_length_buf = torch.zeros(n, dtype=torch.long)
+        self.action = torch.zeros(n, a)
+        self.last_action = torch.zeros(n, a)
+        self.command = torch.zeros(n, 3)
+        self.command_timer = torch.zeros(n)
+        self.push_timer = torch.zeros(n)
+        self.feet = FootTimers.zeros(n)
+        self.friction = torch.full((n,), spec.FRICTION)
+        self.reward_terms = dict(cfg.rewards)
+        self.episode_sums = {name: torch.zeros(n) for name in self.reward_terms}
+        self.diverged_total = 0
+        self._ctrl64 = np.zeros((n, a))
+        self._init_randomization()
+        self._last_rec = np.zeros((n, cfg.decimation, self.sim.model.nsensordata))
+        self._reset_envs(torch.arange(n))
+        self.state = self._read_state(self._last_rec, fresh=torch.ones(n, dtype=torch.bool))
+        self.obs_dims = {g: obs.dims(t, a) for g, t in obs.GROUPS.items()}
+
+    # -- VecEnv ---------------------------------------------------------------------------------
+
+    def get_observations(self) -> TensorDict:
+        return self._observations(self.state)
+
+    def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
+        actions = torch.nan_to_num(actions.detach().to("cpu", torch.float32), nan=0.0)
+        actions = actions.clamp(-self.cfg.action_clip, self.cfg.action_clip)
+        self.last_action = self.action
+        self.action = actions
+        targets = torch.clamp(
+            self.default_joint_pos + self.action_scale * actions, self.ctrl_lo, self.ctrl_hi
+        )
+        self._ctrl64[:] = targets.numpy()
+        self.sim.ctrl[:] = self._ctrl64
+        rec = self.sim.step()
+        t0 = self.episode_length_buf.float() * self.dt
+        self.episode_length_buf += 1
+        diverged = torch.from_numpy(self.sim.diverged())
+        self._last_rec = rec
+        state = self._read_state(rec, t0=t0)
+
+        reward = torch.zeros(self.num_envs)
+        for name, term in self.reward_terms.items():
+            value = torch.nan_to_num(term.func(state, **term.params), nan=0.0, posinf=0.0, neginf=0.0)
+            value = value * (term.weight * self.dt)
+            value[diverged] = 0.0
+            self.episode_sums[name] += value
+            reward += value
+
+        illegal = terminations.illegal_contact(state, grace_s=self.cfg.contact_grace_s) & ~diverged
+        time_out = (self.episode_length_buf >= self.max_episode_length) | diverged
+        done = illegal | time_out
+        extras: dict = {"time_outs": time_out, "log": {}}
+        ids = done.nonzero().squeeze(1)
+        if len(ids):
+            self._log_episodes(ids, extras["log"], illegal, time_out & ~diverged, diverged)
+            self._reset_envs(ids)
+        self._advance_timers()
+        fresh = torch.zeros(self.num_envs, dtype=torch.bool)
+        fresh[ids] = True
+        self.state = self._read_state(rec, fresh=fresh) if len(ids) else state
+        return self._observations(self.state), reward, done, extras
+
+    def reset(self) -> tuple[TensorDict, dict]:
+        """Reset every robot (rsl-rl does not call this; Gymnasium-style users may)."""
+        self._reset_envs(torch.arange(self.num_envs))
+        self.state = self._read_state(self._last_rec, fresh=torch.ones(self.num_envs, dtype=torch.bool))
+        return self.get_observations(), {}
+
+    def close(self) -> None:
+        pass
+
+    # -- state ----------------------------------------------------------------------------------
+
+    def _read_state(self, rec: np.ndarray, t0: torch.Tensor | None = None, fresh: torch.Tensor | None = None):
+        """Build the batched :class:`State` from the physics arrays and this step's sensor record.
+
+        ``fresh`` rows were just reset: their contact record is stale, so contacts read as none.
+        """
+        qpos = torch.from_numpy(self.sim.qpos).float()
+        qvel = torch.from_numpy(self.sim.qvel).float()
+        quat = qpos[:, 3:7]
+        quat = quat / quat.norm(dim=1, keepdim=True).clamp_min(1e-9)
+        gravity = torch.tensor([0.0, 0.0, -1.0]).expand(self.num_envs, 3)
+        foot_found = torch.from_numpy(rec[:, :, self.sim.foot_found] > 0)
+        if t0 is not None:
+            self.feet.update(foot_found, t0, self.physics_dt)
+        body_contact = torch.from_numpy((rec[:, :, self.sim.body_found] > 0).any(1))
+        foot_force = _f32(rec[:, -1, self.sim.foot_force])
+        if fresh is not None and fresh.any():
+            body_contact[fresh] = False
+            foot_force[fresh] = 0.0
+        return State(
+            base_pos=qpos[:, :3],
+            base_quat=quat,
+            lin_vel_b=quat_rotate_inverse(quat, qvel[:, :3]),
+            ang_vel_b=qvel[:, 3:6],  # MuJoCo's free-joint angular velocity is in the body frame
+            gravity_b=quat_rotate_inverse(quat, gravity),
+            joint_pos=qpos[:, self.sim.qadr],
+            joint_vel=qvel[:, self.sim.vadr],
+            default_joint_pos=self.default_joint_pos,
+            joint_torque=_f32(self.sim.actuator_force),
+            action=self.action,
+            last_action=self.last_action,
+            command=self.command,
+            feet=self.feet,
+            foot_force=foot_force,
+            body_contact=body_contact,
+            friction=self.friction,
+            episode_time=self.episode_length_buf.float() * self.dt,
+            dt=self.dt,
+            joint_names=self.joint_names,
+        )
+
+    def _observations(self, state: State) -> TensorDict:
+        groups = {
+            "policy": obs.compute(
+                obs.POLICY, state, noise=self.cfg.observation_noise, generator=self.generator
+            ),
+            "critic": obs.compute(obs.CRITIC, state, noise=False),
+        }
+        for g in groups.values():
+            torch.nan_to_num_(g, nan=0.0, posinf=0.0, neginf=0.0)
+        return TensorDict(groups, batch_size=[self.num_envs])
+
+    # -- commands, pushes -------------------------------------------------------------------------
+
+    def _advance_timers(self) -> None:
+        self.command_timer -= self.dt
+        due = (self.command_timer <= 0).nonzero().squeeze(1)
+        if len(due):
+            self.command[due] = sample_commands(self.cfg.commands, len(due), self.generator)
+            self.command_timer[due] = self.cfg.commands.resample_s
+        if self.cfg.randomization.push:
+            self.push_timer -= self.dt
+            due = (self.push_timer <= 0).nonzero().squeeze(1)
+            if len(due):
+                v = self.cfg.randomization.push_velocity
+                kick = (2 * torch.rand(len(due), 2, generator=self.generator) - 1) * v
+                self.sim.qvel[due.numpy(), :2] += kick.double().numpy()
+                self.push_timer[due] = self._push_interval(len(due))
+
+    def _push_interval(self, k: int) -> torch.Tensor:
+        lo, hi = self.cfg.randomization.push_interval_s
+        return lo + (hi - lo) * torch.rand(k, generator=self.generator)
+
+    # -- resets ---------------------------------------------------------------------------------
+
+    @staticmethod
+    def _parse_orientation(text: str) -> tuple[float, float] | None:
+        if text == "random":
+            return None
+        try:
+            roll, pitch = (math.radians(float(x)) for x in text.split(","))
+        except ValueError:
+            raise ValueError(
+                f"fall_orientation must be 'random' or 'ROLL,PITCH' in degrees, got {text!r}"
+            ) from None
+        return roll, pitch
+
+    def _reset_envs(self, ids: torch.Tensor) -> None:
+        k = len(ids)
+        g = self.generator
+        self._randomize(ids)
+        qpos = torch.from_numpy(np.array(self.sim.model.key_qpos[self.sim.home])).repeat(k, 1)
+        yaw = (2 * torch.rand(k, generator=g, dtype=torch.float64) - 1) * math.pi
+        if self.cfg.reset_mode == "stand":
+            qpos[:, 2] = spec.HOME_HEIGHT
+            quat = yaw_quat(yaw)
+        else:
+            qpos[:, 2] = self.cfg.fall_height
+            if self._fall_rp is None:
+                quat = random_quat(k, g)
+            else:
+                roll = torch.full((k,), self._fall_rp[0], dtype=torch.float64)
+                pitch = torch.full((k,), self._fall_rp[1], dtype=torch.float64)
+                quat = quat_mul(yaw_quat(yaw), euler_quat(roll, pitch, torch.zeros(k, dtype=torch.float64)))
+        qpos[:, 3:7] = quat
+        noise = (
+            2 * torch.rand(k, self.num_actions, generator=g, dtype=torch.float64) - 1
+        ) * self.cfg.joint_noise
+        joints = self.default_joint_pos.double() + noise
+        lo, hi = torch.from_numpy(self.sim.model.jnt_range[1:].copy()).T  # hinge ranges, MuJoCo order
+        qadr = torch.from_numpy(self.sim.qadr)
+        qpos[:, qadr] = torch.clamp(joints, lo[qadr - 7], hi[qadr - 7])
+        self.sim.reset(ids.numpy(), qpos=qpos.numpy(), qvel=0.0)
+        self.feet.reset(ids)
+        self.episode_length_buf[ids] = 0
+        self.action[ids] = 0.0
+        self.last_action[ids] = 0.0
+        self.command[ids] = sample_commands(self.cfg.commands, k, g)
+        self.command_timer[ids] = self.cfg.commands.resample_s
+        self.push_timer[ids] = self._push_interval(k)
+        for s in self.episode_sums.values():
+            s[ids] = 0.0
+
+    def _log_episodes(self, ids, log: dict, illegal, time_out, diverged) -> None:
+        seconds = self.cfg.episode_length_s
+        for name, s in self.episode_sums.items():
+            log[f"Episode_Reward/{name}"] = float(s[ids].mean()) / seconds
+        log["Episode_Termination/illegal_contact"] = int(illegal[ids].sum())
+        log["Episode_Termination/time_out"] = int(time_out[ids].sum())
+        n_div = int(diverged[ids].sum())
+        log["Episode_Termination/diverged"] = n_div
+        self.diverged_total += n_div
+        log["Metrics/diverged_total"] = self.diverged_total
+
+    # -- domain randomisation -------------------------------------------------------------------
+
+    def _init_randomization(self) -> None:
+        r, m, b = self.cfg.randomization, self.sim.model, self.sim.batch
+        self._dr = {}
+        if r.friction:
+            self._dr["geom_friction"] = b.expand("geom_friction")
+        if r.base_mass or r.link_mass or r.com:
+            self._dr["body_mass"] = b.expand("body_mass")
+            self._dr["body_inertia"] = b.expand("body_inertia")
+            self._dr["body_ipos"] = b.expand("body_ipos")
+        if r.gains:
+            self._dr["actuator_gainprm"] = b.expand("actuator_gainprm")
+        self._nominal = {k: getattr(m, k).copy() for k in self._dr}
+        self._base_body = m.body("trunk_front").id
+
+    def _randomize(self, ids: torch.Tensor) -> None:
+        if not self._dr:
+            return
+        r, rng, idx = self.cfg.randomization, self.np_rng, ids.numpy()
+        k = len(idx)
+        if r.friction:
+            mu = rng.uniform(*r.friction_range, size=k)
+            self._dr["geom_friction"][idx, :, 0] = mu[:, None]  # robot and floor: the contact's max
+            self.friction[ids] = torch.from_numpy(mu).float()
+        if "body_mass" in self._dr:
+            mass = np.repeat(self._nominal["body_mass"][None], k, 0)
+            inertia = np.repeat(self._nominal["body_inertia"][None], k, 0)
+            ipos = np.repeat(self._nominal["body_ipos"][None], k, 0)
+            base = self._base_body
+            if r.link_mass:
+                scale = rng.uniform(*r.link_mass_scale, size=(k, mass.shape[1]))
+                scale[:, : base + 1] = 1.0  # world and base are not links
+                mass *= scale
+                inertia *= scale[:, :, None]
+            if r.base_mass:
+                added = rng.uniform(*r.base_mass_range, size=k)
+                ratio = (mass[:, base] + added) / mass[:, base]
+                mass[:, base] *= ratio
+                inertia[:, base] *= ratio[:, None]
+            if r.com:
+                ipos[:, base] += rng.uniform(-r.com_range, r.com_range, size=(k, 3))
+            self._dr["body_mass"][idx] = mass
+            self._dr["body_inertia"][idx] = inertia
+            self._dr["body_ipos"][idx] = ipos
+            self.sim.batch.set_const(idx)
+        if r.gains:
+            gain = np.repeat(self._nominal["actuator_gainprm"][None], k, 0)
+            gain[:, :, 4] *= rng.uniform(*r.gain_scale, size=(k, gain.shape[1]))  # kp
+            gain[:, :, 6] *= rng.uniform(*r.gain_scale, size=(k, gain.shape[1]))  # kd
+            self._dr["actuator_gainprm"][idx] = gain

@@ -1,0 +1,1 @@
+"""The batched simulation: physics only, no RL."""

@@ -1,0 +1,1 @@
+"""Training: rsl-rl wiring, checkpoints, export."""

@@ -1,0 +1,95 @@
+"""PPO from rsl-rl-lib, configured from a dataclass (the paper's settings as defaults)."""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+
+PAPER_NETWORK: tuple[int, ...] = (512, 256, 128)
+"""The paper's actor and critic hidden layers."""
+
+
+@dataclass
+class PPOConfig:
+    """rsl-rl PPO settings. Defaults are the paper's (training.md) except where noted."""
+
+    hidden_dims: tuple[int, ...] = field(default_factory=lambda: PAPER_NETWORK)
+    """Hidden layers of the actor and of the critic (ELU)."""
+    init_noise_std: float = 1.0
+    """Initial standard deviation of the Gaussian action noise."""
+    learning_rate: float = 1e-3
+    """Adam step size (adapted to keep the KL near ``desired_kl``)."""
+    desired_kl: float = 0.01
+    """Target KL divergence of the adaptive learning-rate schedule."""
+    num_learning_epochs: int = 5
+    """Passes over each batch of experience."""
+    num_mini_batches: int = 4
+    """Mini-batches per pass."""
+    entropy_coef: float = 0.01
+    """Weight of the entropy bonus."""
+    clip_param: float = 0.2
+    """PPO ratio clip."""
+    gamma: float = 0.99
+    """Discount factor."""
+    lam: float = 0.95
+    """GAE lambda."""
+    num_steps_per_env: int = 24
+    """Control steps each robot collects per iteration."""
+    max_grad_norm: float = 1.0
+    """Gradient clipping norm."""
+    save_interval: int = 50
+    """Iterations between checkpoints."""
+    obs_normalization: bool = True
+    """Running mean/std normalisation of observations (part of the exported policy)."""
+
+
+def train_cfg(cfg: PPOConfig) -> dict:
+    """The dict rsl-rl-lib 5.5's ``OnPolicyRunner`` takes."""
+    model = {
+        "class_name": "MLPModel",
+        "hidden_dims": list(cfg.hidden_dims),
+        "activation": "elu",
+        "obs_normalization": cfg.obs_normalization,
+    }
+    actor = copy.deepcopy(model)
+    actor["distribution_cfg"] = {
+        "class_name": "GaussianDistribution",
+        "init_std": cfg.init_noise_std,
+        "std_type": "scalar",
+    }
+    return {
+        "num_steps_per_env": cfg.num_steps_per_env,
+        "save_interval": cfg.save_interval,
+        "obs_groups": {"actor": ["policy"], "critic": ["critic"]},
+        "logger": "tensorboard",
+        "check_for_nan": True,
+        "torch_compile_mode": None,
+        "algorithm": {
+            "class_name": "PPO",
+            "num_learning_epochs": cfg.num_learning_epochs,
+            "num_mini_batches": cfg.num_mini_batches,
+            "clip_param": cfg.clip_param,
+            "gamma": cfg.gamma,
+            "lam": cfg.lam,
+            "value_loss_coef": 1.0,
+            "entropy_coef": cfg.entropy_coef,
+            "learning_rate": cfg.learning_rate,
+            "max_grad_norm": cfg.max_grad_norm,
+            "optimizer": "adam",
+            "use_clipped_value_loss": True,
+            "schedule": "adaptive",
+            "desired_kl": cfg.desired_kl,
+            "normalize_advantage_per_mini_batch": False,
+            "rnd_cfg": None,
+            "symmetry_cfg": None,
+        },
+        "actor": actor,
+        "critic": model,
+    }
+
+
+def make_runner(env, cfg: PPOConfig, log_dir: str | None):
+    """An rsl-rl ``OnPolicyRunner`` on ``env`` (CPU). ``log_dir=None`` disables logging and saving."""
+    from rsl_rl.runners import OnPolicyRunner
+
+    return OnPolicyRunner(env, train_cfg(cfg), log_dir=log_dir, device="cpu")

@@ -1,0 +1,201 @@
+"""The batched environment: shapes, actions, resets, divergence, contact timers, time-outs, rsl-rl."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from scheetah.envs.config import DomainRandConfig, EnvConfig
+from scheetah.envs.locomotion import LocomotionEnv
+from scheetah.mdp import observations as obs
+from scheetah.robot import spec
+
+
+def quiet(**kw) -> EnvConfig:
+    """No randomisation, no observation noise, no joint noise: deterministic physics."""
+    base = dict(
+        num_envs=4, threads=1, randomization=DomainRandConfig.off(), observation_noise=False, joint_noise=0.0
+    )
+    base.update(kw)
+    return EnvConfig(**base)
+
+
+@pytest.mark.parametrize("robot,a", [("spine", 15), ("rigid", 12)])
+def test_observation_groups_shapes_and_dtypes(robot, a):
+    env = LocomotionEnv(EnvConfig(robot=robot, num_envs=8, threads=1))
+    o = env.get_observations()
+    assert set(o.keys()) == {"policy", "critic"}
+    assert o["policy"].shape == (8, 12 + 3 * a) and o["policy"].dtype == torch.float32
+    assert o["critic"].shape == (8, 12 + 3 * a + 6) and o["critic"].dtype == torch.float32
+    o, r, d, e = env.step(torch.zeros(8, a))
+    assert r.shape == (8,) and r.dtype == torch.float32 and d.shape == (8,) and d.dtype == torch.bool
+    assert e["time_outs"].shape == (8,)
+    lay = obs.layout(env.joint_names)
+    assert lay["policy"]["size"] == o["policy"].shape[1] and lay["critic"]["size"] == o["critic"].shape[1]
+    # the layout is what the tensor holds: the command block reads the command
+    cmd = next(t for t in lay["policy"]["terms"] if t["name"] == "velocity_command")
+    assert o["policy"][:, cmd["start"] : cmd["start"] + 3] == pytest.approx(env.command)
+
+
+def test_observation_noise_only_on_policy():
+    env = LocomotionEnv(EnvConfig(num_envs=4, threads=1, randomization=DomainRandConfig.off()))
+    a, b = env.get_observations(), env.get_observations()
+    assert not torch.equal(a["policy"], b["policy"])
+    assert torch.equal(a["critic"], b["critic"])
+
+
+def test_each_action_moves_the_joint_it_names():
+    names = spec.joint_names("spine")
+    n = len(names)
+    env = LocomotionEnv(quiet(num_envs=n + 1))
+    actions = torch.zeros(n + 1, n)
+    for i in range(n):
+        actions[i, i] = 2.0  # robot i raises joint i's target; robot n is the reference
+    for _ in range(15):
+        env.step(actions)
+    q = env.state.joint_pos
+    moved = q[:n] - q[n]
+    for i, name in enumerate(names):
+        want = 2.0 * spec.action_scale(name)
+        assert moved[i, i] > 0.4 * want, (name, float(moved[i, i]))
+        others = moved[i].clone()
+        others[i] = 0
+        assert moved[i, i] > others.abs().max(), name
+
+
+def test_diverged_robot_is_reset_alone():
+    env = LocomotionEnv(quiet(num_envs=4))
+    for _ in range(3):
+        env.step(torch.zeros(4, 15))
+    env.sim.qvel[2, :] = np.nan  # poison one robot
+    o, r, d, e = env.step(torch.zeros(4, 15))
+    assert d.tolist() == [False, False, True, False]
+    assert e["time_outs"][2] and e["log"]["Episode_Termination/diverged"] == 1
+    assert env.episode_length_buf.tolist() == [4, 4, 0, 4]
+    assert torch.isfinite(o["policy"]).all() and torch.isfinite(o["critic"]).all() and torch.isfinite(r).all()
+    assert env.sim.qpos[2, 2] == pytest.approx(spec.HOME_HEIGHT)
+    o, r, d, e = env.step(torch.zeros(4, 15))  # and the batch goes on
+    assert not d.any() and torch.isfinite(r).all()
+
+
+def test_stand_reset_matches_spec():
+    env = LocomotionEnv(EnvConfig(num_envs=16, threads=1, joint_noise=0.1))
+    s = env.state
+    assert s.base_pos[:, 2] == pytest.approx(torch.full((16,), spec.HOME_HEIGHT))
+    assert s.gravity_b == pytest.approx(torch.tensor([0.0, 0.0, -1.0]).expand(16, 3), abs=1e-6)
+    dev = (s.joint_pos - s.default_joint_pos).abs()
+    assert dev.max() <= 0.1 + 1e-6 and dev.max() > 0.05  # noisy, within the noise
+    assert s.lin_vel_b.abs().max() == 0 and s.ang_vel_b.abs().max() == 0
+
+
+def test_fall_reset_given_and_random_orientation():
+    env = LocomotionEnv(quiet(num_envs=8, reset_mode="fall", fall_height=2.0, fall_orientation="90,0"))
+    s = env.state
+    assert s.base_pos[:, 2] == pytest.approx(torch.full((8,), 2.0))
+    # rolled 90 degrees (left side up): gravity points along the base's -y
+    assert s.gravity_b == pytest.approx(torch.tensor([0.0, -1.0, 0.0]).expand(8, 3), abs=1e-5)
+    env = LocomotionEnv(quiet(num_envs=256, reset_mode="fall", fall_orientation="random"))
+    gz = env.state.gravity_b[:, 2]
+    assert gz.min() < -0.9 and gz.max() > 0.9  # upright and fully inverted both occur
+    assert gz.mean().abs() < 0.15  # uniform over rotations: mean of g_z is 0
+
+
+def test_contact_timers_on_a_scripted_drop():
+    env = LocomotionEnv(quiet(num_envs=2, reset_mode="fall", fall_height=1.0, fall_orientation="0,0"))
+    model = env.sim.model
+    # where physics says the feet land: free fall of the lowest foot point to the floor
+    import mujoco
+
+    d = mujoco.MjData(model)
+    d.qpos[:] = env.sim.qpos[0]
+    mujoco.mj_kinematics(model, d)
+    gap = min(d.site(f"{leg}_foot").xpos[2] for leg in spec.LEGS) - spec.FOOT_RADIUS
+    t_expected = math.sqrt(2 * gap / 9.81)
+    while not env.feet.contact.all():
+        env.step(torch.zeros(2, 15))
+        assert env.state.episode_time[0] < 1.0
+    td = env.feet.touchdown_t
+    assert td == pytest.approx(torch.full((2, 4), t_expected), abs=2 * env.physics_dt)
+    assert env.feet.last_air_time == pytest.approx(td, abs=1e-5)  # in the air since the reset
+    assert env.feet.first_contact.any()
+    assert (env.feet.air_time == 0).all()
+    # standing: every foot down, its stance as long as the time since it landed
+    env = LocomotionEnv(quiet(num_envs=2))
+    for _ in range(50):
+        env.step(torch.zeros(2, 15))
+    assert env.feet.contact.all() and not env.feet.first_contact.any()
+    stance = env.state.episode_time[:, None] - env.feet.touchdown_t
+    assert env.feet.contact_time == pytest.approx(stance, abs=1e-4)
+
+
+def test_time_out_is_not_a_failure_and_a_fall_is():
+    env = LocomotionEnv(quiet(num_envs=2, episode_length_s=0.2))  # 10 control steps
+    for k in range(10):
+        o, r, d, e = env.step(torch.zeros(2, 15))
+        assert d.any() == (k == 9)
+    assert d.all() and e["time_outs"].all()
+    # upside down from 0.6 m: the trunk hits the floor, a failure
+    env = LocomotionEnv(quiet(num_envs=2, reset_mode="fall", fall_height=0.6, fall_orientation="180,0"))
+    for _ in range(50):
+        o, r, d, e = env.step(torch.zeros(2, 15))
+        if d.any():
+            break
+    assert d.all() and not e["time_outs"].any()
+    assert e["log"]["Episode_Termination/illegal_contact"] == 2
+
+
+def test_domain_randomization_varies_per_robot_and_switches_off():
+    env = LocomotionEnv(EnvConfig(num_envs=8, threads=1))
+    fr = env.sim.batch.expanded("geom_friction")[:, 0, 0]
+    assert len(set(np.round(fr, 6))) == 8 and fr.min() >= 0.3 and fr.max() <= 1.0
+    mass = env.sim.batch.expanded("body_mass").sum(1)
+    assert mass.std() > 0.1
+    kp = env.sim.batch.expanded("actuator_gainprm")[:, :, 4]
+    assert kp.min() >= 0.5 * 80 - 1e-9 and kp.max() <= 2 * 150 + 1e-9 and kp.std() > 1
+    env = LocomotionEnv(quiet(num_envs=8))
+    assert env.sim.batch.expanded("geom_friction") is None and env.sim.batch.expanded("body_mass") is None
+
+
+def test_pushes_change_base_velocity():
+    rand = DomainRandConfig.off()
+    rand.push, rand.push_interval_s, rand.push_velocity = True, (0.02, 0.02), 0.5
+    env = LocomotionEnv(quiet(num_envs=4, randomization=rand))
+    env.step(torch.zeros(4, 15))
+    env.step(torch.zeros(4, 15))
+    assert env.state.lin_vel_b[:, :2].abs().max() > 0.05
+
+
+def test_trains_with_rsl_rl_and_round_trips(tmp_path):
+    from scheetah.train.ppo import PPOConfig, make_runner
+
+    env = LocomotionEnv(EnvConfig(num_envs=16, threads=1))
+    ppo = PPOConfig(hidden_dims=(32, 32), num_steps_per_env=8)
+    runner = make_runner(env, ppo, log_dir=None)
+    runner.learn(2)
+    path = tmp_path / "model.pt"
+    runner.save(str(path))
+    o = env.get_observations()
+    a1 = runner.get_inference_policy()(o)
+    other = make_runner(LocomotionEnv(EnvConfig(num_envs=16, threads=1)), ppo, log_dir=None)
+    other.load(str(path))
+    a2 = other.get_inference_policy()(o)
+    assert torch.allclose(a1, a2) and a1.shape == (16, 15)
+
+
+def test_gymnasium_view_passes_the_checker():
+    from gymnasium.utils.env_checker import check_env
+
+    from scheetah.envs.gym_env import ScheetahGymEnv
+
+    env = ScheetahGymEnv(EnvConfig(randomization=DomainRandConfig.off()))
+    check_env(env, skip_render_check=True)
+    obs0, _ = env.reset(seed=3)
+    assert obs0.shape == env.observation_space.shape
+    total = 0.0
+    for _ in range(20):
+        obs1, r, terminated, truncated, _ = env.step(env.action_space.sample() * 0.01)
+        total += r
+    assert np.isfinite(total)
