@@ -34,15 +34,17 @@ class BenchConfig:
     how many there are)."""
     train_iterations: int = 2
     """PPO iterations timed for the ``train`` row (0 skips it)."""
-    hidden_dims: str = "512,256,128"
-    """Actor/critic hidden layers of the ``train`` row."""
+    hidden_dims: str = "256,128,64"
+    """Actor/critic hidden layers of the ``train`` row (the training default; the paper's are
+    512,256,128)."""
+    compile: bool = False
+    """torch.compile the networks of the ``train`` row (about 35 s of compilation first)."""
     peers: bool = True
     """Also measure MuJoCo Warp on the CPU as a peer row, if it is installed."""
 
 
-def _timed(fn: Callable[[], int], seconds: float) -> float:
+def _rate(fn: Callable[[], int], seconds: float) -> float:
     """Calls ``fn`` (which returns physics steps done) until ``seconds`` pass; steps per second."""
-    fn()  # warm-up
     steps, start = 0, time.perf_counter()
     while True:
         steps += fn()
@@ -51,86 +53,129 @@ def _timed(fn: Callable[[], int], seconds: float) -> float:
             return steps / elapsed
 
 
-def ceiling_rollout(model: mujoco.MjModel, n: int, threads: int, seconds: float, nstep: int = 4) -> float:
-    """Bare ``mujoco.rollout`` with a persistent pool, constant controls, state chained in C."""
-    from mujoco import rollout
+class _Rows:
+    """The env and its ceilings, measured from the same robot states.
 
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
-    size = mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-    state = np.empty(size)
-    mujoco.mj_getState(model, data, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-    init = np.tile(state, (n, 1))
-    ctrl = np.tile(data.ctrl, (n, nstep, 1))
-    datas = [mujoco.MjData(model) for _ in range(threads)]
-    with rollout.Rollout(nthread=threads) as pool:
-        holder = {"s": init}
+    The cost of a physics step depends on what the robots are doing (contacts, solver
+    iterations), so every row starts from one snapshot of the env's own batch after a warm-up
+    (robots standing, walking, fallen, randomised), and the rows are measured in interleaved
+    rounds so that a drift of the machine's speed hits them all alike.
+    """
+
+    def __init__(self, robot: str, n: int, threads: int, seed: int = 0):
+        from scheetah.envs.config import EnvConfig
+        from scheetah.envs.locomotion import LocomotionEnv
+
+        self.env = LocomotionEnv(EnvConfig(robot=robot, num_envs=n, threads=threads, seed=seed))
+        self.n, self.threads = n, threads
+        self.gen = torch.Generator().manual_seed(seed)
+        for _ in range(25):  # 0.5 s: robots leave their reset poses
+            self._env_step()
+        self.snapshot = self.env.sim.batch.state.copy()
+        self.model = self.env.sim.model
+
+    def _env_step(self) -> int:
+        self.env.step(torch.randn(self.n, self.env.num_actions, generator=self.gen) * 0.5)
+        return self.n * self.env.cfg.decimation
+
+    def restore(self) -> None:
+        self.env.sim.batch.state[:] = self.snapshot
+
+    def env_rate(self, seconds: float) -> float:
+        """The full environment step with random actions (randomisation, resets, all of it)."""
+        self.restore()
+        return _rate(self._env_step, seconds)
+
+    def ceiling_batch(self, seconds: float) -> float:
+        """Bare ``mujoco.batch`` steps of the same robots (same randomised models), constant
+        controls, no Python work between calls."""
+        self.restore()
+        b, nstep = self.env.sim.batch, self.env.cfg.decimation
 
         def once() -> int:
-            states, _ = pool.rollout(model, datas, holder["s"], ctrl)
-            holder["s"] = states[:, -1]
-            return n * nstep
+            b.step(nstep=nstep)
+            return self.n * nstep
 
-        return _timed(once, seconds)
+        return _rate(once, seconds)
+
+    def initial_states(self) -> np.ndarray:
+        """The snapshot as ``mujoco.rollout`` full-physics states (time, qpos, qvel)."""
+        return np.concatenate([np.zeros((self.n, 1)), self.qpos_snapshot(), self.qvel_snapshot()], axis=1)
+
+    def qpos_snapshot(self) -> np.ndarray:
+        self.restore()
+        return np.array(self.env.sim.qpos)
+
+    def qvel_snapshot(self) -> np.ndarray:
+        self.restore()
+        return np.array(self.env.sim.qvel)
+
+    def ceiling_rollout(self, seconds: float) -> float:
+        """Bare ``mujoco.rollout`` (persistent pool) from the same states, the nominal model,
+        constant controls, the state chained from call to call."""
+        from mujoco import rollout
+
+        m, nstep = self.model, self.env.cfg.decimation
+        self.restore()
+        init = self.initial_states()
+        ctrl = np.repeat(np.array(self.env.sim.ctrl)[:, None, :], nstep, axis=1)
+        datas = [mujoco.MjData(m) for _ in range(self.threads)]
+        with rollout.Rollout(nthread=self.threads) as pool:
+            holder = {"s": init}
+
+            def once() -> int:
+                states, _ = pool.rollout(m, datas, holder["s"], ctrl)
+                holder["s"] = states[:, -1]
+                return self.n * nstep
+
+            once()  # the pool's first call starts its threads
+            holder["s"] = init
+            return _rate(once, seconds)
+
+    def naive(self, count: int, seconds: float) -> float:
+        """One ``MjData`` per robot stepped in a Python loop, as a Gymnasium vector env would: set
+        the targets, ``mj_step`` the substeps, read an observation, one robot after another. The
+        first ``count`` robots of the snapshot, the nominal model."""
+        m, nstep = self.model, self.env.cfg.decimation
+        qpos, qvel = self.qpos_snapshot(), self.qvel_snapshot()
+        ctrl = np.array(self.env.sim.ctrl)
+        datas = []
+        for i in range(count):
+            d = mujoco.MjData(m)
+            d.qpos[:], d.qvel[:], d.ctrl[:] = qpos[i], qvel[i], ctrl[i]
+            datas.append(d)
+
+        def once() -> int:
+            for i, d in enumerate(datas):
+                d.ctrl[:] = ctrl[i]
+                for _ in range(nstep):
+                    mujoco.mj_step(m, d)
+                _ = np.concatenate([d.qpos[3:], d.qvel, d.sensordata])
+            return count * nstep
+
+        return _rate(once, seconds)
 
 
-def ceiling_batch(model: mujoco.MjModel, n: int, threads: int, seconds: float, nstep: int = 4) -> float:
-    """Bare ``mujoco.batch.Batch.step``: the state stays in C between calls."""
-    from mujoco import batch
-
-    b = batch.Batch(model, nsim=n, nthread=threads)
-    b.reset(keyframe=model.key("home").id)
-
-    def once() -> int:
-        b.step(nstep=nstep)
-        return n * nstep
-
-    return _timed(once, seconds)
+def _median_rounds(
+    rows: dict[str, Callable[[float], float]], seconds: float, rounds: int
+) -> dict[str, float]:
+    results: dict[str, list[float]] = {k: [] for k in rows}
+    for _ in range(rounds):
+        for name, fn in rows.items():
+            results[name].append(fn(seconds / rounds))
+    return {k: float(np.median(v)) for k, v in results.items()}
 
 
-def naive(model: mujoco.MjModel, n: int, seconds: float, nstep: int = 4) -> float:
-    """One ``MjData`` per robot stepped in a Python loop, as a Gymnasium vector env would: set the
-    targets, ``mj_step`` the substeps, read an observation, for one robot after another."""
-    datas = [mujoco.MjData(model) for _ in range(n)]
-    for d in datas:
-        mujoco.mj_resetDataKeyframe(model, d, model.key("home").id)
-    rng = np.random.default_rng(0)
-    actions = rng.uniform(-0.1, 0.1, size=(n, model.nu)) + datas[0].ctrl
-
-    def once() -> int:
-        for i, d in enumerate(datas):
-            d.ctrl[:] = actions[i]
-            for _ in range(nstep):
-                mujoco.mj_step(model, d)
-            _ = np.concatenate([d.qpos[3:], d.qvel, d.sensordata])
-        return n * nstep
-
-    return _timed(once, seconds)
-
-
-def env_rate(robot: str, n: int, threads: int, seconds: float) -> float:
-    """The full environment step with random actions (domain randomisation and resets on)."""
-    from scheetah.envs.config import EnvConfig
-    from scheetah.envs.locomotion import LocomotionEnv
-
-    env = LocomotionEnv(EnvConfig(robot=robot, num_envs=n, threads=threads))
-    gen = torch.Generator().manual_seed(0)
-
-    def once() -> int:
-        env.step(torch.randn(n, env.num_actions, generator=gen) * 0.5)
-        return n * env.cfg.decimation
-
-    return _timed(once, seconds)
-
-
-def train_rate(robot: str, n: int, threads: int, iterations: int, hidden: tuple[int, ...]) -> dict:
+def train_rate(
+    robot: str, n: int, threads: int, iterations: int, hidden: tuple[int, ...], compile: bool = False
+) -> dict:
     """Whole PPO iterations (collection + update), as physics steps simulated per second."""
     from scheetah.envs.config import EnvConfig
     from scheetah.envs.locomotion import LocomotionEnv
     from scheetah.train.ppo import PPOConfig, make_runner
 
     env = LocomotionEnv(EnvConfig(robot=robot, num_envs=n, threads=threads))
-    ppo = PPOConfig(hidden_dims=hidden)
+    ppo = PPOConfig(hidden_dims=hidden, save_interval=10**9, compile=compile)
     runner = make_runner(env, ppo, log_dir=None)
     runner.learn(1)  # warm-up: allocations, first normaliser pass
     start = time.perf_counter()
@@ -144,27 +189,38 @@ def run(cfg: BenchConfig, progress: Callable[[str], None] = print) -> dict:
     from scheetah.robot import build
     from scheetah.sim.batch import default_threads
 
-    model = build.load_model(cfg.robot)
     threads = cfg.threads or default_threads()
     torch.set_num_threads(threads)
     out: dict = {"robot": cfg.robot, "num_envs": cfg.num_envs, "threads": threads}
-    progress("ceiling (mujoco.rollout) ...")
-    out["ceiling_rollout"] = ceiling_rollout(model, cfg.num_envs, threads, cfg.seconds)
-    progress("ceiling (mujoco.batch) ...")
-    out["ceiling_batch"] = ceiling_batch(model, cfg.num_envs, threads, cfg.seconds)
+    progress(f"warming up {cfg.num_envs} robots ...")
+    rows = _Rows(cfg.robot, cfg.num_envs, threads)
+    progress("ceiling (mujoco.rollout, mujoco.batch) and env, interleaved ...")
+    out.update(
+        _median_rounds(
+            {
+                "ceiling_rollout": rows.ceiling_rollout,
+                "ceiling_batch": rows.ceiling_batch,
+                "env": rows.env_rate,
+            },
+            3 * cfg.seconds,
+            rounds=3,
+        )
+    )
     out["ceiling"] = max(out["ceiling_rollout"], out["ceiling_batch"])
-    progress("env ...")
-    out["env"] = env_rate(cfg.robot, cfg.num_envs, threads, cfg.seconds)
     if threads > 1:
-        progress("env, 1 thread ...")
-        out["env_1thread"] = env_rate(cfg.robot, cfg.num_envs, 1, cfg.seconds)
+        progress("env and ceiling, 1 thread ...")
+        one = _Rows(cfg.robot, cfg.num_envs, 1)
+        r1 = _median_rounds({"env": one.env_rate, "ceiling": one.ceiling_batch}, 2 * cfg.seconds, rounds=2)
+        out["env_1thread"], out["ceiling_1thread"] = r1["env"], r1["ceiling"]
         out["env_thread_scaling"] = out["env"] / out["env_1thread"]
+        del one
     progress("naive ...")
-    out["naive"] = naive(model, min(cfg.naive_envs, cfg.num_envs), cfg.seconds)
+    out["naive"] = rows.naive(min(cfg.naive_envs, cfg.num_envs), cfg.seconds)
+    del rows
     if cfg.train_iterations > 0:
         progress("train ...")
         hidden = tuple(int(h) for h in cfg.hidden_dims.split(","))
-        out.update(train_rate(cfg.robot, cfg.num_envs, threads, cfg.train_iterations, hidden))
+        out.update(train_rate(cfg.robot, cfg.num_envs, threads, cfg.train_iterations, hidden, cfg.compile))
         out["train_hidden_dims"] = cfg.hidden_dims
     if cfg.peers:
         from scheetah.peers import measure_mujoco_warp
@@ -186,9 +242,16 @@ def run(cfg: BenchConfig, progress: Callable[[str], None] = print) -> dict:
 
 
 def table(result: dict) -> str:
-    rows = [("ceiling (rollout)", "ceiling_rollout"), ("ceiling (batch)", "ceiling_batch"), ("env", "env"),
-            ("env, 1 thread", "env_1thread"), ("naive", "naive"), ("train", "train"),
-            ("MuJoCo Warp CPU", "mujoco_warp_cpu")]  # fmt: skip
+    rows = [
+        ("ceiling (rollout)", "ceiling_rollout"),
+        ("ceiling (batch)", "ceiling_batch"),
+        ("env", "env"),
+        ("ceiling, 1 thread", "ceiling_1thread"),
+        ("env, 1 thread", "env_1thread"),
+        ("naive", "naive"),
+        ("train", "train"),
+        ("MuJoCo Warp CPU", "mujoco_warp_cpu"),
+    ]
     lines = [
         f"scheetah bench: {result['robot']}, num_envs {result['num_envs']}, threads {result['threads']}",
         f"{'row':<20}{'physics steps/s':>18}{'x ceiling':>12}",

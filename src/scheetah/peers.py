@@ -52,9 +52,10 @@ def measure_mujoco_warp(xml: str, nworld: int, seconds: float = 5.0, replace_dcm
 
     Steps per second counts world-steps: ``nworld * calls / elapsed``. One ``mjwarp.step`` call
     first compiles the kernels (warm-up, timed separately as ``compile_s``); then one more call
-    sizes the run so that the timed batch of calls lasts about ``seconds``. Sets ``wp.config.quiet``.
+    sizes the run so that the timed batch of calls lasts about ``seconds``.
     With ``replace_dcmotor`` the dcmotor actuators are first replaced by position actuators with
     the same PD gains and torque clamp, and the result carries a "note" saying so.
+    Side effect: raises warp's log level to WARNING (no per-kernel load lines).
     """
     try:
         import mujoco
@@ -76,7 +77,9 @@ def measure_mujoco_warp(xml: str, nworld: int, seconds: float = 5.0, replace_dcm
     except Exception as exc:
         return {"error": f"mujoco_warp failed to import: {_one_line(exc)}"}
     version = getattr(mjw, "__version__", "unknown")
-    wp.config.quiet = True  # no per-kernel "Module ... load" lines
+    # No banner or per-kernel "Module ... load on device" lines (warp >= 1.19 logs them at INFO).
+    wp.config.log_level = max(getattr(wp.config, "log_level", 0), getattr(wp, "LOG_WARNING", 30))
+    wp.config.quiet = True  # the same for older warp
 
     try:
         nworld = int(nworld)

@@ -69,6 +69,7 @@ class LocomotionEnv(VecEnv):
         self.episode_sums = {name: torch.zeros(n) for name in self.reward_terms}
         self.diverged_total = 0
         self._ctrl64 = np.zeros((n, a))
+        self._gravity = torch.tensor([0.0, 0.0, -1.0]).expand(n, 3)
         self._init_randomization()
         self._last_rec = np.zeros((n, cfg.decimation, self.sim.model.nsensordata))
         self._reset_envs(torch.arange(n))
@@ -113,11 +114,10 @@ class LocomotionEnv(VecEnv):
         if len(ids):
             self._log_episodes(ids, extras["log"], illegal, time_out & ~diverged, diverged)
             self._reset_envs(ids)
+            self._patch_state(state, ids)
         self._advance_timers()
-        fresh = torch.zeros(self.num_envs, dtype=torch.bool)
-        fresh[ids] = True
-        self.state = self._read_state(rec, fresh=fresh) if len(ids) else state
-        return self._observations(self.state), reward, done, extras
+        self.state = state
+        return self._observations(state), reward, done, extras
 
     def reset(self) -> tuple[TensorDict, dict]:
         """Reset every robot (rsl-rl does not call this; Gymnasium-style users may)."""
@@ -139,7 +139,7 @@ class LocomotionEnv(VecEnv):
         qvel = torch.from_numpy(self.sim.qvel).float()
         quat = qpos[:, 3:7]
         quat = quat / quat.norm(dim=1, keepdim=True).clamp_min(1e-9)
-        gravity = torch.tensor([0.0, 0.0, -1.0]).expand(self.num_envs, 3)
+        gravity = self._gravity
         foot_found = torch.from_numpy(rec[:, :, self.sim.foot_found] > 0)
         if t0 is not None:
             self.feet.update(foot_found, t0, self.physics_dt)
@@ -169,6 +169,24 @@ class LocomotionEnv(VecEnv):
             dt=self.dt,
             joint_names=self.joint_names,
         )
+
+    def _patch_state(self, s: State, ids: torch.Tensor) -> None:
+        """Rewrite the rows of robots just reset, so observations show where they restart."""
+        idx = ids.numpy()
+        qpos = torch.from_numpy(self.sim.qpos[idx]).float()
+        qvel = torch.from_numpy(self.sim.qvel[idx]).float()
+        quat = qpos[:, 3:7] / qpos[:, 3:7].norm(dim=1, keepdim=True).clamp_min(1e-9)
+        s.base_pos[ids] = qpos[:, :3]
+        s.base_quat[ids] = quat
+        s.lin_vel_b[ids] = quat_rotate_inverse(quat, qvel[:, :3])
+        s.ang_vel_b[ids] = qvel[:, 3:6]
+        s.gravity_b[ids] = quat_rotate_inverse(quat, self._gravity[: len(idx)])
+        s.joint_pos[ids] = qpos[:, self.sim.qadr]
+        s.joint_vel[ids] = qvel[:, self.sim.vadr]
+        s.joint_torque[ids] = 0.0
+        s.body_contact[ids] = False
+        s.foot_force[ids] = 0.0
+        s.episode_time[ids] = 0.0
 
     def _observations(self, state: State) -> TensorDict:
         groups = {

@@ -42,7 +42,9 @@ class FootTimers:
         )
 
     def reset(self, ids: torch.Tensor) -> None:
-        for name, value in vars(self).items():
+        for name, value in list(vars(self).items()):
+            if not isinstance(value, torch.Tensor):
+                continue
             value[ids] = -1.0 if name.endswith("_t") else 0
 
     def update(self, contact_substeps: torch.Tensor, t0: torch.Tensor, dt: float) -> None:

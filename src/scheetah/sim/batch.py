@@ -55,9 +55,14 @@ class BatchSim:
         self.ctrl_range = m.actuator_ctrlrange.copy()
         self.home = m.key("home").id
         adr = lambda name: int(m.sensor(name).adr[0])  # noqa: E731
-        self.foot_found = np.array([adr(f"{leg}_contact") for leg in spec.LEGS])
-        self.foot_force = self.foot_found + 1  # the normal force follows the count
-        self.body_found = np.array([adr(f"{g}_contact") for g in spec.CONTACT_GEOMS])
+        # The builder lays the contact sensors out back to back (feet: found + 3 force values,
+        # then one count per geom), so they are read with basic slices: views, no copies.
+        first, g = adr(f"{spec.LEGS[0]}_contact"), len(spec.CONTACT_GEOMS)
+        assert [adr(f"{leg}_contact") for leg in spec.LEGS] == list(range(first, first + 16, 4))
+        assert [adr(f"{c}_contact") for c in spec.CONTACT_GEOMS] == list(range(first + 16, first + 16 + g))
+        self.foot_found = slice(first, first + 16, 4)
+        self.foot_force = slice(first + 1, first + 17, 4)  # the normal force follows the count
+        self.body_found = slice(first + 16, first + 16 + g)
         self._sensor_buf = {"sensordata": np.zeros((num_envs, substeps, m.nsensordata))}
         self._warnings = np.zeros(num_envs, dtype=np.int64)
         self._failed: np.ndarray | None = None
@@ -86,8 +91,8 @@ class BatchSim:
     def diverged(self, qvel_limit: float = 1e3) -> np.ndarray:
         """Robots whose state is non-finite or absurd, that raised a warning since the last call,
         or that MuJoCo failed: a boolean mask."""
-        bad = ~np.isfinite(self.qpos).all(1) | ~np.isfinite(self.qvel).all(1)
-        bad |= np.abs(np.nan_to_num(self.qvel, nan=0.0, posinf=np.inf)).max(1) > qvel_limit
+        bad = ~np.isfinite(self.qpos).all(1)
+        bad |= ~(np.abs(self.qvel).max(1) <= qvel_limit)  # NaN compares false: caught here too
         counts = self.warning_counts()
         bad |= counts > self._warnings
         self._warnings = counts
