@@ -142,6 +142,10 @@
     <contact name="FR_calf_contact" geom1="FR_calf" num="1" data="found" />
     <contact name="RL_calf_contact" geom1="RL_calf" num="1" data="found" />
     <contact name="RR_calf_contact" geom1="RR_calf" num="1" data="found" />
+    <framelinvel name="FL_foot_vel" objtype="site" objname="FL_foot" />
+    <framelinvel name="FR_foot_vel" objtype="site" objname="FR_foot" />
+    <framelinvel name="RL_foot_vel" objtype="site" objname="RL_foot" />
+    <framelinvel name="RR_foot_vel" objtype="site" objname="RR_foot" />
     <jointpos name="FL_hip_pos" joint="FL_hip" />
     <jointpos name="FL_thigh_pos" joint="FL_thigh" />
     <jointpos name="FL_calf_pos" joint="FL_calf" />

@@ -70,6 +70,7 @@ class LocomotionEnv(VecEnv):
         self.diverged_total = 0
         self._ctrl64 = np.zeros((n, a))
         self._gravity = torch.tensor([0.0, 0.0, -1.0]).expand(n, 3)
+        self._last_joint_vel = torch.zeros(n, a)
         self._init_randomization()
         self._last_rec = np.zeros((n, cfg.decimation, self.sim.model.nsensordata))
         self._reset_envs(torch.arange(n))
@@ -145,9 +146,14 @@ class LocomotionEnv(VecEnv):
             self.feet.update(foot_found, t0, self.physics_dt)
         body_contact = torch.from_numpy((rec[:, :, self.sim.body_found] > 0).any(1))
         foot_force = _f32(rec[:, -1, self.sim.foot_force])
+        foot_vel = _f32(rec[:, -1, self.sim.foot_vel]).reshape(-1, 4, 3)
+        joint_vel = qvel[:, self.sim.vadr]
+        joint_acc = (joint_vel - self._last_joint_vel) / self.dt
+        self._last_joint_vel = joint_vel
         if fresh is not None and fresh.any():
             body_contact[fresh] = False
             foot_force[fresh] = 0.0
+            joint_acc[fresh] = 0.0
         return State(
             base_pos=qpos[:, :3],
             base_quat=quat,
@@ -155,7 +161,7 @@ class LocomotionEnv(VecEnv):
             ang_vel_b=qvel[:, 3:6],  # MuJoCo's free-joint angular velocity is in the body frame
             gravity_b=quat_rotate_inverse(quat, gravity),
             joint_pos=qpos[:, self.sim.qadr],
-            joint_vel=qvel[:, self.sim.vadr],
+            joint_vel=joint_vel,
             default_joint_pos=self.default_joint_pos,
             joint_torque=_f32(self.sim.actuator_force),
             action=self.action,
@@ -163,6 +169,8 @@ class LocomotionEnv(VecEnv):
             command=self.command,
             feet=self.feet,
             foot_force=foot_force,
+            foot_vel=foot_vel,
+            joint_acc=joint_acc,
             body_contact=body_contact,
             friction=self.friction,
             episode_time=self.episode_length_buf.float() * self.dt,
@@ -183,6 +191,9 @@ class LocomotionEnv(VecEnv):
         s.gravity_b[ids] = quat_rotate_inverse(quat, self._gravity[: len(idx)])
         s.joint_pos[ids] = qpos[:, self.sim.qadr]
         s.joint_vel[ids] = qvel[:, self.sim.vadr]
+        self._last_joint_vel[ids] = s.joint_vel[ids]
+        s.joint_acc[ids] = 0.0
+        s.foot_vel[ids] = 0.0
         s.joint_torque[ids] = 0.0
         s.body_contact[ids] = False
         s.foot_force[ids] = 0.0

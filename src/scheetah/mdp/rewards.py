@@ -81,3 +81,161 @@ def feet_air_time(s: State, threshold: float = 0.06) -> torch.Tensor:
 
 def alive(s: State) -> torch.Tensor:
     return torch.ones_like(s.episode_time)
+
+
+# --- the paper's three terms (S-Cheetah, section III-C) ---------------------------------------
+
+FRONT, REAR = (0, 1), (2, 3)
+"""Foot indices of the front pair (FL, FR) and the rear pair (RL, RR) in ``spec.LEGS`` order."""
+
+
+def next_touchdown(s: State) -> torch.Tensor:
+    """Touchdown instant of each foot relative to now, s, (N, 4): for a foot on the floor the
+    (negative) time since it landed; for a foot in the air its predicted landing, from the
+    duration of its last flight (the release's prediction)."""
+    in_air = (s.feet.last_air_time - s.feet.air_time).clamp_min(0.0)
+    return torch.where(s.feet.contact, -s.feet.contact_time, in_air)
+
+
+def pair_offset(s: State, pair: tuple[int, int], clip: float = 0.5) -> torch.Tensor:
+    """Touchdown time offset between the two feet of a pair, |t_a - t_b|, clipped to ``clip``."""
+    t = next_touchdown(s)
+    return (t[:, pair[0]] - t[:, pair[1]]).abs().clamp_max(clip)
+
+
+def gallop_gait(
+    s: State,
+    front_offset: float = 0.03,
+    rear_offset: float = 0.015,
+    sigma_sq: float = 0.01,
+    command_threshold: float = 0.1,
+    moving_threshold: float = 0.3,
+) -> torch.Tensor:
+    """Paper eq. (2)-(3), the gallop gait reward: r_pair = exp(-(δ - δ*)² / σ²) for the front and
+    the rear pair, r_gait = r_front · r_rear. No constraint between the pairs, none on aerial phases.
+    Release details: offsets from the contact timers, clipped to 0.5 s; σ² = 0.01; δ* = 0.03 s
+    front, 0.015 s rear; active only when commanded or moving; scaled by uprightness
+    clamp(-g_z, 0, 0.7) / 0.7."""
+    r_front = torch.exp(-(pair_offset(s, FRONT) - front_offset).square() / sigma_sq)
+    r_rear = torch.exp(-(pair_offset(s, REAR) - rear_offset).square() / sigma_sq)
+    active = (s.command[:, :2].norm(dim=1) > command_threshold) | (
+        s.lin_vel_b[:, :2].norm(dim=1) > moving_threshold
+    )
+    upright = (-s.gravity_b[:, 2]).clamp(0.0, 0.7) / 0.7
+    return r_front * r_rear * active * upright
+
+
+def _joint(s: State, name: str) -> int:
+    return s.joint_names.index(name)
+
+
+def leg_swing_velocity(s: State) -> torch.Tensor:
+    """v̄_leg: mean of the rear thigh velocities and the sign-inverted front thigh velocities.
+    With this project's thigh axis (positive swings the leg back) it is positive when the rear
+    legs swing back and the front legs reach forward: the legs spread, a phase that wants
+    spinal extension."""
+    idx = [_joint(s, n) for n in ("RL_thigh", "RR_thigh", "FL_thigh", "FR_thigh")]
+    v = s.joint_vel[:, idx]
+    return (v[:, 0] + v[:, 1] - v[:, 2] - v[:, 3]) / 4.0
+
+
+def spine_undulation(
+    s: State,
+    alpha: float = 10.0,
+    theta_flex: float = 0.70,
+    theta_ext: float = 0.20,
+    w_b: float = 1.5,
+    w_e: float = 2.0,
+    phase_scale: float = 2.0,
+) -> torch.Tensor:
+    """Paper eq. (4)-(6), the spine undulation reward on the pitch joint:
+    r_phase = tanh(θ̇_pitch · v̄_leg · α); s = sign(v̄_leg); r_amp = s · θ_pitch;
+    r̄_amp = clamp(r_amp, 0, θ_th), θ_th = θ_ext when the phase wants extension (s > 0), θ_flex
+    when it wants flexion; p = w_e · max(0, r_amp - θ_th)²; R = r_phase · (1 + w_b · r̄_amp) - p.
+    Positive pitch is extension in this project's convention (the rear end rises), as the
+    formula needs. Release: α = 10, θ_flex = 0.70, θ_ext = 0.20, w_b = 1.5, w_e = 2.0, r_phase x2."""
+    i = _joint(s, "pitch_spine")
+    theta, theta_dot = s.joint_pos[:, i], s.joint_vel[:, i]
+    v_leg = leg_swing_velocity(s)
+    r_phase = phase_scale * torch.tanh(theta_dot * v_leg * alpha)
+    sign = torch.sign(v_leg)
+    r_amp = sign * theta
+    threshold = torch.where(sign > 0, torch.full_like(theta, theta_ext), torch.full_like(theta, theta_flex))
+    r_amp_clamped = torch.minimum(r_amp.clamp_min(0.0), threshold)
+    penalty = w_e * (r_amp - threshold).clamp_min(0.0).square()
+    return r_phase * (1.0 + w_b * r_amp_clamped) - penalty
+
+
+def spine_steering(s: State, omega_threshold: float = 0.3, k: float = 3.5) -> torch.Tensor:
+    """Paper eq. (7), the spine steering reward on the yaw joint: R = 0 if |ω*_z| < ω_th, else
+    tanh(-θ_yaw / ω*_z · k). In this project's convention (as in the release's) a negative yaw
+    angle turns the front trunk left relative to the rear, so a left-turn command (ω*_z > 0)
+    rewards a negative angle. Release: ω_th = 0.3 rad/s, k = 3.5."""
+    theta = s.joint_pos[:, _joint(s, "yaw_spine")]
+    w = s.command[:, 2]
+    active = w.abs() >= omega_threshold
+    safe = torch.where(active, w, torch.ones_like(w))
+    return torch.tanh(-theta / safe * k) * active
+
+
+# --- supporting terms of the release's run task (robot_lab) -----------------------------------
+
+
+def feet_contact_without_cmd(s: State) -> torch.Tensor:
+    """Feet on the floor while the command is zero (stand on four feet when asked to stand)."""
+    still = s.command.norm(dim=1) < 0.1
+    return s.feet.contact.float().sum(1) * still
+
+
+def stand_still(s: State) -> torch.Tensor:
+    """Joint deviation from the default pose while the command is zero."""
+    still = s.command.norm(dim=1) < 0.1
+    return (s.joint_pos - s.default_joint_pos).abs().sum(1) * still
+
+
+def joint_deviation_l1(
+    s: State, joints: tuple[str, ...] = ("hip", "yaw_spine", "roll_spine")
+) -> torch.Tensor:
+    """Σ |q - q_default| over the joints whose names end with one of ``joints`` (release: hips,
+    spine yaw and roll)."""
+    idx = [i for i, n in enumerate(s.joint_names) if n.endswith(joints)]
+    if not idx:
+        return torch.zeros_like(s.episode_time)
+    return (s.joint_pos[:, idx] - s.default_joint_pos[idx]).abs().sum(1)
+
+
+def joint_pos_limits(
+    s: State, lower: torch.Tensor | None = None, upper: torch.Tensor | None = None
+) -> torch.Tensor:
+    """How far joints are past 95 % of their range (soft limits)."""
+    if lower is None or upper is None:
+        from scheetah.robot import spec
+
+        rng = [
+            spec.RANGES[n] if n.endswith("_spine") else spec.RANGES[n.split("_")[1]] for n in s.joint_names
+        ]
+        lo, hi = torch.tensor(rng).T
+        mid, half = (lo + hi) / 2, (hi - lo) / 2 * 0.95
+        lower, upper = mid - half, mid + half
+    return ((lower - s.joint_pos).clamp_min(0.0) + (s.joint_pos - upper).clamp_min(0.0)).sum(1)
+
+
+def feet_air_time_variance(s: State) -> torch.Tensor:
+    """Variance across feet of the last flight and of the last stance durations (even gaits)."""
+    air = s.feet.last_air_time.clamp_max(0.5)
+    stance = s.feet.last_contact_time.clamp_max(0.5)
+    return air.var(dim=1) + stance.var(dim=1)
+
+
+def feet_slide(s: State) -> torch.Tensor:
+    """Horizontal speed of the feet that are on the floor."""
+    return (s.foot_vel[:, :, :2].norm(dim=2) * s.feet.contact).sum(1)
+
+
+def contact_forces(s: State, threshold: float = 500.0) -> torch.Tensor:
+    """Foot normal forces above ``threshold``, N (hard landings)."""
+    return (s.foot_force - threshold).clamp_min(0.0).sum(1)
+
+
+def joint_acc_l2(s: State) -> torch.Tensor:
+    return s.joint_acc.square().sum(1)

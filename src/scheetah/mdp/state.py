@@ -105,6 +105,10 @@ class State:
     feet: FootTimers
     foot_force: torch.Tensor
     """Normal force on each foot, N, (N, 4)."""
+    foot_vel: torch.Tensor
+    """World-frame velocity of each foot, m/s, (N, 4, 3)."""
+    joint_acc: torch.Tensor
+    """Joint accelerations over the last control step (finite difference), rad/s²."""
     body_contact: torch.Tensor
     """bool (N, G): each of ``spec.CONTACT_GEOMS`` touches the floor."""
     friction: torch.Tensor

@@ -195,6 +195,10 @@ def robot_mjcf(variant: str = "spine") -> str:
         ET.SubElement(
             sensors, "contact", {"name": f"{geom}_contact", "geom1": geom, "num": "1", "data": "found"}
         )
+    for leg in spec.LEGS:  # world-frame foot velocity: how much a planted foot slides
+        ET.SubElement(
+            sensors, "framelinvel", {"name": f"{leg}_foot_vel", "objtype": "site", "objname": f"{leg}_foot"}
+        )
     for name in spec.joint_names(variant):
         ET.SubElement(sensors, "jointpos", {"name": f"{name}_pos", "joint": name})
     for name in spec.joint_names(variant):

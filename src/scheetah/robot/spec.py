@@ -6,8 +6,9 @@ release); where this file had to choose something the reference does not fix, th
 
 Sign conventions (right-hand rule about the joint axis, child relative to parent):
 
-* ``yaw_spine`` (z): positive turns the rear trunk clockwise seen from above, i.e. the rear end
-  swings to the right (-y); equivalently, with the rear trunk held, the front trunk turns left.
+* ``yaw_spine`` (z): positive turns the rear trunk counter-clockwise seen from above: its rear end
+  swings to the right (-y) and the front trunk's heading, seen from the rear trunk, turns right.
+  A left turn of the front relative to the rear is a negative angle.
 * ``pitch_spine`` (y): positive lifts the rear end relative to the front trunk: spinal
   *extension* (back hollowed). Negative is *flexion* (back arched, feet drawn together).
 * ``roll_spine`` (x): positive rolls the rear trunk left side up.

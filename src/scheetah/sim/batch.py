@@ -63,6 +63,9 @@ class BatchSim:
         self.foot_found = slice(first, first + 16, 4)
         self.foot_force = slice(first + 1, first + 17, 4)  # the normal force follows the count
         self.body_found = slice(first + 16, first + 16 + g)
+        fv = adr(f"{spec.LEGS[0]}_foot_vel")
+        assert [adr(f"{leg}_foot_vel") for leg in spec.LEGS] == list(range(fv, fv + 12, 3))
+        self.foot_vel = slice(fv, fv + 12)
         self._sensor_buf = {"sensordata": np.zeros((num_envs, substeps, m.nsensordata))}
         self._warnings = np.zeros(num_envs, dtype=np.int64)
         self._failed: np.ndarray | None = None

@@ -1,0 +1,171 @@
+"""The paper's reward terms on crafted states, against numbers worked out by hand."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import pytest
+import torch
+
+from scheetah.mdp import rewards as R
+from scheetah.mdp.state import FootTimers, State
+from scheetah.robot import build, spec
+
+NAMES = spec.joint_names("spine")
+
+
+def state(n: int = 1, **kw) -> State:
+    a = len(NAMES)
+    fields = dict(
+        base_pos=torch.zeros(n, 3),
+        base_quat=torch.tensor([[1.0, 0, 0, 0]]).repeat(n, 1),
+        lin_vel_b=torch.zeros(n, 3),
+        ang_vel_b=torch.zeros(n, 3),
+        gravity_b=torch.tensor([[0.0, 0, -1]]).repeat(n, 1),
+        joint_pos=torch.zeros(n, a),
+        joint_vel=torch.zeros(n, a),
+        default_joint_pos=torch.zeros(a),
+        joint_torque=torch.zeros(n, a),
+        action=torch.zeros(n, a),
+        last_action=torch.zeros(n, a),
+        command=torch.tensor([[2.0, 0, 0]]).repeat(n, 1),
+        feet=FootTimers.zeros(n),
+        foot_force=torch.zeros(n, 4),
+        foot_vel=torch.zeros(n, 4, 3),
+        joint_acc=torch.zeros(n, a),
+        body_contact=torch.zeros(n, len(spec.CONTACT_GEOMS), dtype=torch.bool),
+        friction=torch.ones(n),
+        episode_time=torch.ones(n),
+        dt=0.02,
+        joint_names=NAMES,
+    )
+    fields.update(kw)
+    return State(**fields)
+
+
+def feet(contact, contact_time=(0, 0, 0, 0), air_time=(0, 0, 0, 0), last_air_time=(0, 0, 0, 0)) -> FootTimers:
+    f = FootTimers.zeros(1)
+    f.contact = torch.tensor([contact], dtype=torch.bool)
+    f.contact_time = torch.tensor([contact_time], dtype=torch.float32)
+    f.air_time = torch.tensor([air_time], dtype=torch.float32)
+    f.last_air_time = torch.tensor([last_air_time], dtype=torch.float32)
+    return f
+
+
+def g(ft: FootTimers, **kw) -> float:
+    return float(R.gallop_gait(state(feet=ft, **kw))[0])
+
+
+def test_gait_both_feet_down():
+    # front: landed 0.10 s and 0.07 s ago -> offset 0.03 = target; rear 0.05 / 0.035 -> 0.015 = target
+    assert g(feet([1, 1, 1, 1], contact_time=(0.10, 0.07, 0.05, 0.035))) == pytest.approx(1.0)
+    # front offset 0.08: exp(-(0.08 - 0.03)^2 / 0.01) = exp(-0.25)
+    assert g(feet([1, 1, 1, 1], contact_time=(0.10, 0.02, 0.05, 0.035))) == pytest.approx(
+        math.exp(-0.25), rel=1e-5
+    )
+
+
+def test_gait_both_feet_up_uses_predicted_landings():
+    # front: landings predicted in 0.12-0.05 = 0.07 s and 0.10-0.05 = 0.05 s -> offset 0.02
+    # rear: both in 0.04 s -> offset 0
+    ft = feet([0, 0, 0, 0], air_time=(0.05, 0.05, 0.06, 0.06), last_air_time=(0.12, 0.10, 0.10, 0.10))
+    expected = math.exp(-((0.02 - 0.03) ** 2) / 0.01) * math.exp(-(0.015**2) / 0.01)
+    assert g(ft) == pytest.approx(expected, rel=1e-5)
+
+
+def test_gait_one_down_one_up():
+    # FL landed 0.02 s ago, FR lands in 0.09-0.08 = 0.01 s: offset 0.03; rear likewise 0.005 + 0.01
+    ft = feet(
+        [1, 0, 1, 0],
+        contact_time=(0.02, 0, 0.005, 0),
+        air_time=(0, 0.08, 0, 0.08),
+        last_air_time=(0, 0.09, 0, 0.09),
+    )
+    assert g(ft) == pytest.approx(1.0, abs=1e-6)
+
+
+def test_gait_bound_scores_below_gallop():
+    bound = g(feet([1, 1, 1, 1], contact_time=(0.1, 0.1, 0.05, 0.05)))  # pairs land together
+    gallop = g(feet([1, 1, 1, 1], contact_time=(0.13, 0.10, 0.065, 0.05)))
+    assert bound == pytest.approx(math.exp(-0.09 - 0.0225), rel=1e-5)  # 0.8936
+    assert gallop == pytest.approx(1.0)
+
+
+def test_gait_clip_activity_and_uprightness():
+    far = g(feet([1, 1, 1, 1], contact_time=(2.0, 0.0, 0.05, 0.035)))  # offset clipped to 0.5 s
+    assert far == pytest.approx(math.exp(-((0.5 - 0.03) ** 2) / 0.01), rel=1e-4)
+    ft = feet([1, 1, 1, 1], contact_time=(0.10, 0.07, 0.05, 0.035))
+    assert g(ft, command=torch.zeros(1, 3)) == 0.0  # not commanded, not moving
+    assert g(ft, command=torch.zeros(1, 3), lin_vel_b=torch.tensor([[1.0, 0, 0]])) == pytest.approx(1.0)
+    assert g(ft, gravity_b=torch.tensor([[0.0, -0.94, -0.35]])) == pytest.approx(0.5)  # 0.35 / 0.7
+
+
+def undulation(theta: float, theta_dot: float, thigh_rear: float, thigh_front: float) -> float:
+    q, qd = torch.zeros(1, 15), torch.zeros(1, 15)
+    q[0, NAMES.index("pitch_spine")] = theta
+    qd[0, NAMES.index("pitch_spine")] = theta_dot
+    for n in ("RL_thigh", "RR_thigh"):
+        qd[0, NAMES.index(n)] = thigh_rear
+    for n in ("FL_thigh", "FR_thigh"):
+        qd[0, NAMES.index(n)] = thigh_front
+    return float(R.spine_undulation(state(joint_pos=q, joint_vel=qd))[0])
+
+
+def test_undulation_phase():
+    # legs spreading (rear back +0.2, front forward -0.2): v_leg = 0.2; spine extending at 0.5 rad/s
+    assert undulation(0.0, 0.5, 0.2, -0.2) == pytest.approx(2 * math.tanh(0.5 * 0.2 * 10))
+    assert undulation(0.0, -0.5, 0.2, -0.2) == pytest.approx(-2 * math.tanh(1.0))  # out of phase
+
+
+def test_undulation_amplitude_clamp_is_asymmetric_and_excess_penalised():
+    phase = 2 * math.tanh(0.5 * 0.2 * 10)
+    # extension wanted (v_leg > 0), extended 0.1 < 0.2: bonus 1 + 1.5 * 0.1
+    assert undulation(0.1, 0.5, 0.2, -0.2) == pytest.approx(phase * 1.15, rel=1e-5)
+    # extended 0.3 > theta_ext 0.2: bonus clamped at 0.2, excess 0.1 penalised 2 * 0.1^2
+    assert undulation(0.3, 0.5, 0.2, -0.2) == pytest.approx(phase * 1.3 - 0.02, rel=1e-5)
+    # flexion wanted (legs gathering, v_leg = -0.2), flexed 0.3 < theta_flex 0.7: no clamp
+    assert undulation(-0.3, -0.5, -0.2, 0.2) == pytest.approx(phase * 1.45, rel=1e-5)
+    # flexed 0.9 > 0.7: clamped at 0.7, excess 0.2 penalised 2 * 0.04
+    assert undulation(-0.9, -0.5, -0.2, 0.2) == pytest.approx(phase * (1 + 1.5 * 0.7) - 0.08, rel=1e-5)
+    # against the phase (extended while flexion is wanted): no bonus below zero
+    assert undulation(0.3, -0.5, -0.2, 0.2) == pytest.approx(phase, rel=1e-5)
+
+
+def steering(theta: float, omega: float) -> float:
+    q = torch.zeros(1, 15)
+    q[0, NAMES.index("yaw_spine")] = theta
+    return float(R.spine_steering(state(joint_pos=q, command=torch.tensor([[1.0, 0, omega]])))[0])
+
+
+def test_steering_dead_zone_and_sign():
+    assert steering(-0.3, 0.29) == 0.0 and steering(0.3, -0.1) == 0.0
+    assert steering(-0.3, 2.0) == pytest.approx(math.tanh(0.3 / 2.0 * 3.5))  # 0.4817
+    assert steering(0.3, 2.0) == pytest.approx(-math.tanh(0.525))
+    assert steering(0.3, -2.0) == pytest.approx(math.tanh(0.525))
+
+
+def test_steering_rewards_the_bend_that_turns_the_front_left():
+    """A left-turn command (ω* > 0) rewards the yaw angle that physically turns the front trunk's
+    heading to the left of the rear trunk's, in the model itself."""
+    model = build.load_model("spine")
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    data.qpos[model.joint("yaw_spine").qposadr[0]] = -0.3
+    mujoco.mj_kinematics(model, data)
+    front = data.xmat[model.body("trunk_front").id].reshape(3, 3)
+    rear = data.xmat[model.body("trunk_rear").id].reshape(3, 3)
+    heading = rear.T @ front[:, 0]  # the front's forward axis seen from the rear trunk
+    assert math.atan2(heading[1], heading[0]) == pytest.approx(0.3)  # turned left by 0.3
+    assert steering(-0.3, 2.0) > 0
+
+
+def test_feet_air_time_and_slide():
+    ft = feet([1, 1, 0, 0], contact_time=(0.1, 0.1, 0, 0))
+    ft.first_contact = torch.tensor([[True, False, False, False]])
+    ft.last_air_time = torch.tensor([[0.26, 0.0, 0.0, 0.0]])
+    assert float(R.feet_air_time(state(feet=ft))[0]) == pytest.approx(0.2)
+    v = torch.zeros(1, 4, 3)
+    v[0, 0, :2] = torch.tensor([0.3, 0.4])  # planted foot sliding at 0.5 m/s
+    v[0, 2, :2] = torch.tensor([3.0, 0.0])  # swinging foot: not sliding
+    assert float(R.feet_slide(state(feet=ft, foot_vel=v))[0]) == pytest.approx(0.5)
