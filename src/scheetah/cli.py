@@ -62,6 +62,70 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_train(args: argparse.Namespace) -> int:
+    import datetime
+
+    from scheetah.tasks import make_task
+    from scheetah.train import overrides
+    from scheetah.train.run import TrainError, config_from_dict, config_to_dict, newest_checkpoint, train
+
+    if args.resume:
+        run_dir = Path(args.resume)
+        cfg_file = run_dir / "config.json"
+        if not cfg_file.is_file():
+            raise UserError(f"--resume {run_dir}: no config.json there (not a run directory)")
+        try:
+            cfg = config_from_dict(json.loads(cfg_file.read_text()))
+        except (json.JSONDecodeError, KeyError, TypeError) as exc:
+            raise UserError(f"--resume {run_dir}: config.json is unreadable ({exc})") from None
+        if args.task != cfg.task or (args.robot and args.robot != cfg.env.robot):
+            raise UserError(
+                f"--resume {run_dir} is a {cfg.task} run of --robot {cfg.env.robot}, "
+                f"not {args.task} / {args.robot}"
+            )
+        if newest_checkpoint(run_dir) is None:
+            raise UserError(f"--resume {run_dir}: no checkpoint (model_*.pt) in it")
+    else:
+        cfg = make_task(args.task, args.robot or "spine")
+    if args.iterations is not None:
+        cfg.iterations = args.iterations
+    if not args.resume:
+        for name, value in (("num_envs", args.num_envs), ("seed", args.seed), ("threads", args.threads)):
+            if value is not None:
+                setattr(cfg.env, name, value)
+        if args.save_interval is not None:
+            cfg.ppo.save_interval = args.save_interval
+        for assignment in args.set or []:
+            overrides.apply(cfg, assignment)
+    elif args.set:
+        raise UserError("--set cannot change a run being resumed (its config.json is the run's truth)")
+    if cfg.iterations < 1 or cfg.env.num_envs < 1 or cfg.ppo.save_interval < 1 or cfg.env.threads < 0:
+        raise UserError("--iterations, --num-envs and --save-interval must be positive")
+    if args.print_config:
+        print(json.dumps(config_to_dict(cfg), indent=2))
+        return 0
+    if not args.resume:
+        stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+        run_dir = Path(args.log_dir) / f"{cfg.task}-{cfg.env.robot}-{stamp}"
+        if run_dir.exists():
+            raise UserError(f"{run_dir} exists; not overwriting it")
+        run_dir.mkdir(parents=True)
+    (run_dir / "config.json").write_text(json.dumps(config_to_dict(cfg), indent=2))
+    print(f"run: {run_dir}", flush=True)
+    try:
+        out = train(cfg, run_dir, resume=bool(args.resume), show_progress=not args.no_progress)
+    except TrainError as exc:
+        raise UserError(str(exc)) from None
+    except KeyboardInterrupt as exc:
+        print(
+            f"scheetah train: {exc or 'interrupted'}; "
+            f"resume with: scheetah train {cfg.task} --resume {run_dir}"
+        )
+        return 130
+    print(f"policy: {out / 'policy.onnx'}\nlayout: {out / 'policy.json'}")
+    return 0
+
+
 def _cmd_model_export(args: argparse.Namespace) -> int:
     from scheetah.robot import robot_urdf, scene_mjcf
 
@@ -135,6 +199,43 @@ def build_parser() -> argparse.ArgumentParser:
     add_config_args(bench, BenchConfig, choices={"robot": VARIANTS})
     bench.add_argument("--json", metavar="FILE", help="also write the results as flat JSON")
     bench.set_defaults(func=_cmd_bench)
+
+    from scheetah.tasks import TASKS
+
+    train = sub.add_parser(
+        "train",
+        help="train a task with PPO (rsl-rl) into a run directory; --resume continues one",
+        description="Train TASK for --robot with rsl-rl's PPO. Writes a run directory (config.json, "
+        "TensorBoard events, atomic checkpoints every --save-interval iterations and on Ctrl-C/SIGTERM, "
+        "and at the end exported/policy.onnx + exported/policy.json). Any config field can be set with "
+        "--set KEY=VALUE (see --print-config for the keys).",
+    )
+    train.add_argument("task", choices=tuple(TASKS), help="gallop, turn or righting")
+    train.add_argument("--robot", choices=VARIANTS, default=None, help="robot variant (default: spine)")
+    train.add_argument("--num-envs", type=int, default=None, help="robots simulated together (default: 4096)")
+    train.add_argument("--iterations", type=int, default=None, help="PPO iterations in total (task default)")
+    train.add_argument("--seed", type=int, default=None, help="random seed (default: 0)")
+    train.add_argument(
+        "--threads", type=int, default=None, help="physics threads, 0 = all cores (default: 0)"
+    )
+    train.add_argument(
+        "--save-interval", type=int, default=None, help="iterations between checkpoints (default: 50)"
+    )
+    train.add_argument(
+        "--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its newest checkpoint"
+    )
+    train.add_argument("--log-dir", default="runs", help="where new run directories go (default: runs)")
+    train.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="set any config field, e.g. ppo.learning_rate=5e-4",
+    )
+    train.add_argument(
+        "--print-config", action="store_true", help="print the resolved config as JSON and exit"
+    )
+    train.add_argument("--no-progress", action="store_true", help="no progress bar")
+    train.set_defaults(func=_cmd_train)
 
     model = sub.add_parser("model", help="the robot model: export it, write its files, describe it")
     msub = model.add_subparsers(dest="model_command", required=True, parser_class=_Parser)

@@ -18,6 +18,7 @@ from tensordict import TensorDict
 from scheetah.envs.config import EnvConfig
 from scheetah.mdp import observations as obs
 from scheetah.mdp import terminations
+from scheetah.mdp.commands import Curriculum, ramp
 from scheetah.mdp.commands import sample as sample_commands
 from scheetah.mdp.math import euler_quat, quat_mul, quat_rotate_inverse, random_quat, yaw_quat
 from scheetah.mdp.state import FootTimers, State
@@ -61,12 +62,22 @@ class LocomotionEnv(VecEnv):
         self.action = torch.zeros(n, a)
         self.last_action = torch.zeros(n, a)
         self.command = torch.zeros(n, 3)
+        self.command_target = torch.zeros(n, 3)
         self.command_timer = torch.zeros(n)
+        self.lin_accel = torch.zeros(n)
+        self.yaw_accel = torch.zeros(n)
+        self.yaw_start = torch.zeros(n)
+        c = cfg.commands
+        start = c.curriculum_start if c.curriculum else 1.0
+        self.curriculum = Curriculum(lin_fraction=start, ang_fraction=start)
+        self._score_sums = {"lin": 0.0, "ang": 0.0, "count": 0}
         self.push_timer = torch.zeros(n)
         self.feet = FootTimers.zeros(n)
         self.friction = torch.full((n,), spec.FRICTION)
         self.reward_terms = dict(cfg.rewards)
         self.episode_sums = {name: torch.zeros(n) for name in self.reward_terms}
+        self.recent_rewards: dict[str, float] = {}
+        """Per-term mean episode reward (per second) of the latest episodes to end."""
         self.diverged_total = 0
         self._ctrl64 = np.zeros((n, a))
         self._gravity = torch.tensor([0.0, 0.0, -1.0]).expand(n, 3)
@@ -213,11 +224,20 @@ class LocomotionEnv(VecEnv):
     # -- commands, pushes -------------------------------------------------------------------------
 
     def _advance_timers(self) -> None:
+        c = self.cfg.commands
         self.command_timer -= self.dt
         due = (self.command_timer <= 0).nonzero().squeeze(1)
         if len(due):
-            self.command[due] = sample_commands(self.cfg.commands, len(due), self.generator)
-            self.command_timer[due] = self.cfg.commands.resample_s
+            self.command_target[due] = self._sample_targets(len(due))
+            self.command_timer[due] = c.resample_s
+        target = self.command_target.clone()
+        waiting = self.episode_length_buf.float() * self.dt < self.yaw_start
+        target[:, 2] *= ~waiting
+        if c.ramp:
+            a_max = torch.stack([self.lin_accel, self.lin_accel, self.yaw_accel], dim=1)
+            self.command[:] = ramp(self.command, target, a_max, self.dt)
+        else:
+            self.command[:] = target
         if self.cfg.randomization.push:
             self.push_timer -= self.dt
             due = (self.push_timer <= 0).nonzero().squeeze(1)
@@ -226,6 +246,35 @@ class LocomotionEnv(VecEnv):
                 kick = (2 * torch.rand(len(due), 2, generator=self.generator) - 1) * v
                 self.sim.qvel[due.numpy(), :2] += kick.double().numpy()
                 self.push_timer[due] = self._push_interval(len(due))
+
+    def _sample_targets(self, k: int) -> torch.Tensor:
+        cur = self.curriculum
+        return sample_commands(self.cfg.commands, k, self.generator, cur.lin_fraction, cur.ang_fraction)
+
+    def _uniform(self, k: int, bounds: tuple[float, float]) -> torch.Tensor:
+        lo, hi = bounds
+        return lo + (hi - lo) * torch.rand(k, generator=self.generator)
+
+    def update_curriculum(self) -> dict[str, float]:
+        """Grow the command ranges from the episodes ended since the last call (once per training
+        iteration); returns the curriculum's state for logging."""
+        c = self.cfg.commands
+        n = self._score_sums["count"]
+        if c.curriculum and n:
+            scores = {}
+            for key, term in (("lin", "track_lin_vel_xy_exp"), ("ang", "track_ang_vel_z_exp")):
+                weight = self.reward_terms[term].weight if term in self.reward_terms else 0.0
+                scores[key] = (
+                    self._score_sums[key] / n / (weight * self.cfg.episode_length_s) if weight else None
+                )
+            self.curriculum.update(c, scores["lin"], scores["ang"])
+        self._score_sums = {"lin": 0.0, "ang": 0.0, "count": 0}
+        return {
+            "Curriculum/lin_fraction": self.curriculum.lin_fraction,
+            "Curriculum/ang_fraction": self.curriculum.ang_fraction,
+            "Curriculum/max_lin_vel_x": c.lin_vel_x[1] * self.curriculum.lin_fraction,
+            "Curriculum/max_ang_vel_z": c.ang_vel_z[1] * self.curriculum.ang_fraction,
+        }
 
     def _push_interval(self, k: int) -> torch.Tensor:
         lo, hi = self.cfg.randomization.push_interval_s
@@ -275,8 +324,13 @@ class LocomotionEnv(VecEnv):
         self.episode_length_buf[ids] = 0
         self.action[ids] = 0.0
         self.last_action[ids] = 0.0
-        self.command[ids] = sample_commands(self.cfg.commands, k, g)
-        self.command_timer[ids] = self.cfg.commands.resample_s
+        c = self.cfg.commands
+        self.command_target[ids] = self._sample_targets(k)
+        self.command[ids] = 0.0 if c.ramp else self.command_target[ids]
+        self.command_timer[ids] = c.resample_s
+        self.lin_accel[ids] = self._uniform(k, c.lin_accel)
+        self.yaw_accel[ids] = self._uniform(k, c.yaw_accel)
+        self.yaw_start[ids] = self._uniform(k, c.yaw_delay_s)
         self.push_timer[ids] = self._push_interval(k)
         for s in self.episode_sums.values():
             s[ids] = 0.0
@@ -285,6 +339,11 @@ class LocomotionEnv(VecEnv):
         seconds = self.cfg.episode_length_s
         for name, s in self.episode_sums.items():
             log[f"Episode_Reward/{name}"] = float(s[ids].mean()) / seconds
+            self.recent_rewards[name] = log[f"Episode_Reward/{name}"]
+        for key, term in (("lin", "track_lin_vel_xy_exp"), ("ang", "track_ang_vel_z_exp")):
+            if term in self.episode_sums:
+                self._score_sums[key] += float(self.episode_sums[term][ids].sum())
+        self._score_sums["count"] += len(ids)
         log["Episode_Termination/illegal_contact"] = int(illegal[ids].sum())
         log["Episode_Termination/time_out"] = int(time_out[ids].sum())
         n_div = int(diverged[ids].sum())

@@ -1,4 +1,6 @@
-"""Velocity commands (v_x, v_y, ω_z): sampled per robot, resampled on a timer, small ones zeroed."""
+"""Velocity commands (v_x, v_y, ω_z): targets sampled per robot, reached through the paper's
+acceleration-limited ramp (eq. 1), the yaw target optionally delayed, the ranges grown by the
+velocity curriculum (paper III-B)."""
 
 from __future__ import annotations
 
@@ -9,29 +11,82 @@ import torch
 
 @dataclass
 class CommandConfig:
-    """Uniform velocity commands, resampled every ``resample_s``."""
+    """Velocity commands. Ranges are the full ranges; the curriculum samples a fraction of them."""
 
     lin_vel_x: tuple[float, float] = (-1.0, 1.0)
-    """Range of the forward velocity command, m/s."""
+    """Full range of the forward velocity command, m/s."""
     lin_vel_y: tuple[float, float] = (-0.5, 0.5)
-    """Range of the lateral velocity command, m/s."""
+    """Full range of the lateral velocity command, m/s."""
     ang_vel_z: tuple[float, float] = (-1.0, 1.0)
-    """Range of the yaw-rate command, rad/s."""
+    """Full range of the yaw-rate command, rad/s."""
     resample_s: float = 10.0
-    """Seconds between resamplings."""
+    """Seconds between new targets."""
     small_lin: float = 0.2
-    """Linear commands with |v_xy| below this are zeroed (robot_lab)."""
+    """Linear targets with |v_xy| below this are zeroed (robot_lab)."""
     standing_fraction: float = 0.05
-    """Fraction of robots commanded to stand still."""
+    """Fraction of targets that are 'stand still'."""
+    ramp: bool = True
+    """Reach targets through the acceleration-limited ramp of paper eq. (1)."""
+    lin_accel: tuple[float, float] = (0.5, 6.0)
+    """Range of the per-episode linear acceleration limit a_max, m/s² (release, run-turn task)."""
+    yaw_accel: tuple[float, float] = (0.0, 3.0)
+    """Range of the per-episode yaw acceleration limit, rad/s² (release, run-turn task)."""
+    yaw_delay_s: tuple[float, float] = (0.0, 0.0)
+    """The yaw target starts this long (uniform range) after the episode's start, so that the robot
+    first reaches a steady forward speed (the turning task)."""
+    curriculum: bool = False
+    """Grow the sampled ranges from ``curriculum_start`` of full while tracking is good."""
+    curriculum_start: float = 0.1
+    """Starting fraction of the full ranges."""
+    curriculum_step: float = 0.1
+    """Growth of the fraction per iteration while the tracking reward is above its threshold."""
+    lin_threshold: float = 0.8
+    """Linear range grows while the mean episodic linear tracking reward exceeds this share of its
+    maximum."""
+    ang_threshold: float = 0.6
+    """Angular range grows while the mean episodic yaw tracking reward exceeds this share of its
+    maximum."""
 
 
-def sample(cfg: CommandConfig, n: int, generator: torch.Generator | None = None) -> torch.Tensor:
-    """(n, 3) commands drawn from the configured ranges."""
-    lo = torch.tensor([cfg.lin_vel_x[0], cfg.lin_vel_y[0], cfg.ang_vel_z[0]])
-    hi = torch.tensor([cfg.lin_vel_x[1], cfg.lin_vel_y[1], cfg.ang_vel_z[1]])
+def ramp(current: torch.Tensor, target: torch.Tensor, a_max: torch.Tensor, dt: float) -> torch.Tensor:
+    """Paper eq. (1): v_{t+1} = v_t + clamp(v* - v_t, -a_max·Δt, +a_max·Δt)."""
+    step = a_max * dt
+    return current + torch.maximum(torch.minimum(target - current, step), -step)
+
+
+def sample(
+    cfg: CommandConfig,
+    n: int,
+    generator: torch.Generator | None = None,
+    lin_fraction: float = 1.0,
+    ang_fraction: float = 1.0,
+) -> torch.Tensor:
+    """(n, 3) targets from the configured ranges, each scaled by its curriculum fraction."""
+    lo = torch.tensor(
+        [cfg.lin_vel_x[0] * lin_fraction, cfg.lin_vel_y[0] * lin_fraction, cfg.ang_vel_z[0] * ang_fraction]
+    )
+    hi = torch.tensor(
+        [cfg.lin_vel_x[1] * lin_fraction, cfg.lin_vel_y[1] * lin_fraction, cfg.ang_vel_z[1] * ang_fraction]
+    )
     cmd = lo + (hi - lo) * torch.rand(n, 3, generator=generator)
     small = cmd[:, :2].norm(dim=1) < cfg.small_lin
     cmd[:, :2] *= ~small.unsqueeze(1)
     still = torch.rand(n, generator=generator) < cfg.standing_fraction
     cmd[still] = 0.0
     return cmd
+
+
+@dataclass
+class Curriculum:
+    """The velocity range curriculum's state: one fraction for linear, one for angular ranges."""
+
+    lin_fraction: float = 1.0
+    ang_fraction: float = 1.0
+
+    def update(self, cfg: CommandConfig, lin_score: float | None, ang_score: float | None) -> None:
+        """Grow each range by ``curriculum_step`` when its score (mean episodic tracking reward
+        over its maximum) exceeds its threshold; the two are independent."""
+        if lin_score is not None and lin_score > cfg.lin_threshold:
+            self.lin_fraction = min(1.0, self.lin_fraction + cfg.curriculum_step)
+        if ang_score is not None and ang_score > cfg.ang_threshold:
+            self.ang_fraction = min(1.0, self.ang_fraction + cfg.curriculum_step)

@@ -239,3 +239,13 @@ def contact_forces(s: State, threshold: float = 500.0) -> torch.Tensor:
 
 def joint_acc_l2(s: State) -> torch.Tensor:
     return s.joint_acc.square().sum(1)
+
+
+def base_height_exp(s: State, target: float = 0.37, std: float = 0.1) -> torch.Tensor:
+    """exp(-(h - target)² / std²): the base at standing height (self-righting's goal)."""
+    return torch.exp(-(s.base_pos[:, 2] - target).square() / std**2)
+
+
+def feet_on_floor(s: State) -> torch.Tensor:
+    """Number of feet touching the floor, upright only (standing on four feet)."""
+    return s.feet.contact.float().sum(1) * (-s.gravity_b[:, 2]).clamp_min(0.0)

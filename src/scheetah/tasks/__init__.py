@@ -1,0 +1,125 @@
+"""The paper's tasks as configs: which reward terms with which weights, commands, resets.
+
+Each task exists for ``--robot spine`` and ``--robot rigid``, identical except the spine-only
+terms (undulation, steering), which the rigid twin has no joint for.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from scheetah.envs.config import DomainRandConfig, EnvConfig
+from scheetah.mdp import rewards as R
+from scheetah.mdp.commands import CommandConfig
+from scheetah.robot import spec
+from scheetah.train.ppo import PPOConfig
+
+SPINE_ONLY: tuple[str, ...] = ("spine_undulation", "spine_steering")
+
+
+@dataclass
+class TaskConfig:
+    """Everything ``scheetah train`` runs: the environment, PPO, and how long."""
+
+    task: str = "gallop"
+    """Task name."""
+    iterations: int = 1500
+    """PPO iterations (each num_envs x num_steps_per_env samples)."""
+    env: EnvConfig = field(default_factory=EnvConfig)
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+
+
+def run_rewards() -> dict[str, R.RewardTerm]:
+    """The release's run task (training.md): its weights, the paper's gait and undulation terms."""
+    T = R.RewardTerm
+    return {
+        "track_lin_vel_xy_exp": T(R.track_lin_vel_xy_exp, 5.0, {"std": 0.8}),
+        "track_ang_vel_z_exp": T(R.track_ang_vel_z_exp, 1.5, {"std": 0.8}),
+        "gallop_gait": T(R.gallop_gait, 1.2),
+        "spine_undulation": T(R.spine_undulation, 0.8),
+        "feet_air_time": T(R.feet_air_time, 1.2, {"threshold": 0.06}),
+        "upright": T(R.upright, 2.0),
+        "feet_contact_without_cmd": T(R.feet_contact_without_cmd, 0.1),
+        "stand_still": T(R.stand_still, -2.0),
+        "joint_deviation_l1": T(R.joint_deviation_l1, -2.0, {"joints": ("hip", "yaw_spine", "roll_spine")}),
+        "joint_pos_limits": T(R.joint_pos_limits, -1.0),
+        "undesired_contacts": T(R.undesired_contacts, -1.0),
+        "feet_air_time_variance": T(R.feet_air_time_variance, -0.8),
+        "feet_slide": T(R.feet_slide, -0.3),
+        "action_rate_l2": T(R.action_rate_l2, -0.003),
+        "joint_power": T(R.joint_power, -1.4e-5),
+        "contact_forces": T(R.contact_forces, -1.5e-4),
+        "joint_acc_l2": T(R.joint_acc_l2, -1e-8),
+        "joint_torques_l2": T(R.joint_torques_l2, -1e-9),
+    }
+
+
+def gallop(robot: str) -> TaskConfig:
+    """Straight-line velocity tracking up to 8 m/s with the gallop gait and spine undulation rewards."""
+    commands = CommandConfig(
+        lin_vel_x=(0.0, 8.0), lin_vel_y=(0.0, 0.0), ang_vel_z=(-0.5, 0.5), curriculum=True, ramp=True
+    )
+    env = EnvConfig(robot=robot, commands=commands, rewards=run_rewards())
+    return TaskConfig(task="gallop", env=env)
+
+
+def turn(robot: str) -> TaskConfig:
+    """Yaw-rate tracking up to ±8 rad/s, in place and while moving, the yaw command delayed behind
+    the linear one, with the spine steering reward."""
+    commands = CommandConfig(
+        lin_vel_x=(0.0, 2.0),
+        lin_vel_y=(0.0, 0.0),
+        ang_vel_z=(-8.0, 8.0),
+        curriculum=True,
+        ramp=True,
+        yaw_delay_s=(1.0, 3.0),
+        small_lin=0.2,
+    )
+    rewards = run_rewards()
+    rewards["spine_steering"] = R.RewardTerm(R.spine_steering, 0.8, {"omega_threshold": 0.3, "k": 3.5})
+    env = EnvConfig(robot=robot, commands=commands, rewards=rewards)
+    return TaskConfig(task="turn", env=env)
+
+
+def righting(robot: str) -> TaskConfig:
+    """Free fall from 2 m in a random orientation (up to a full inversion), ending standing on four
+    feet. Episodes of 3 s (release); trunk contacts are part of the manoeuvre, not a failure."""
+    T = R.RewardTerm
+    commands = CommandConfig(lin_vel_x=(0.0, 0.0), lin_vel_y=(0.0, 0.0), ang_vel_z=(0.0, 0.0), ramp=False)
+    rewards = {
+        "upright": T(R.upright, 3.0),
+        "base_height_exp": T(R.base_height_exp, 2.0, {"target": 0.37}),
+        "feet_on_floor": T(R.feet_on_floor, 0.5),
+        "undesired_contacts": T(R.undesired_contacts, -0.2),
+        "ang_vel_xy_l2": T(R.ang_vel_xy_l2, -0.005),
+        "action_rate_l2": T(R.action_rate_l2, -0.005),
+        "contact_forces": T(R.contact_forces, -1.5e-4),
+        "joint_torques_l2": T(R.joint_torques_l2, -1e-5),
+    }
+    env = EnvConfig(
+        robot=robot,
+        commands=commands,
+        rewards=rewards,
+        reset_mode="fall",
+        fall_height=2.0,
+        fall_orientation="random",
+        episode_length_s=3.0,
+        contact_grace_s=3.0,
+        randomization=DomainRandConfig(push=False),
+    )
+    return TaskConfig(task="righting", env=env, iterations=800)
+
+
+TASKS: dict[str, Callable[[str], TaskConfig]] = {"gallop": gallop, "turn": turn, "righting": righting}
+
+
+def make_task(task: str, robot: str) -> TaskConfig:
+    """The task's config for a robot variant; spine-only terms dropped for the rigid twin."""
+    if task not in TASKS:
+        raise ValueError(f"unknown task {task!r}: choose one of {', '.join(TASKS)}")
+    spec.check_variant(robot)
+    cfg = TASKS[task](robot)
+    if robot == "rigid":
+        cfg.env.rewards = {k: v for k, v in cfg.env.rewards.items() if k not in SPINE_ONLY}
+    return cfg

@@ -1,0 +1,66 @@
+"""``--set key=value``: any field of a task config, by its dotted path, from the command line."""
+
+from __future__ import annotations
+
+import dataclasses
+
+from scheetah.mdp.rewards import RewardTerm
+
+
+def _parse(text: str, like):
+    if isinstance(like, bool):
+        if text.lower() in ("1", "true", "yes", "on"):
+            return True
+        if text.lower() in ("0", "false", "no", "off"):
+            return False
+        raise ValueError(f"expected true or false, got {text!r}")
+    if isinstance(like, tuple):
+        kind = type(like[0]) if like else float
+        items = [x for x in text.split(",") if x.strip()]
+        return tuple(_parse(x.strip(), kind(0) if kind in (int, float) else "") for x in items)
+    if isinstance(like, int):
+        return int(text)
+    if isinstance(like, float):
+        return float(text)
+    return text
+
+
+def apply(cfg, assignment: str) -> None:
+    """Set one field: ``env.commands.lin_vel_x=0,4``, ``ppo.learning_rate=5e-4``,
+    ``env.rewards.gallop_gait.weight=2``, ``env.rewards.feet_air_time.params.threshold=0.1``."""
+    if "=" not in assignment:
+        raise ValueError(f"--set {assignment!r}: expected KEY=VALUE")
+    key, text = assignment.split("=", 1)
+    parts = key.strip().split(".")
+    obj = cfg
+    for i, part in enumerate(parts[:-1]):
+        if isinstance(obj, dict):
+            if part not in obj:
+                raise ValueError(
+                    f"--set {key}: no {part!r} in {'.'.join(parts[:i]) or 'config'} ({', '.join(obj)})"
+                )
+            obj = obj[part]
+        elif dataclasses.is_dataclass(obj) or isinstance(obj, RewardTerm):
+            if not hasattr(obj, part):
+                raise ValueError(f"--set {key}: no field {part!r} in {'.'.join(parts[:i]) or 'config'}")
+            obj = getattr(obj, part)
+        else:
+            raise ValueError(f"--set {key}: {'.'.join(parts[: i + 1])} has no fields")
+    last = parts[-1]
+    try:
+        if isinstance(obj, dict):
+            if last not in obj:
+                raise ValueError(f"--set {key}: no {last!r} ({', '.join(obj) or 'empty'})")
+            obj[last] = _parse(text, obj[last])
+        elif isinstance(obj, RewardTerm):
+            if last != "weight":
+                raise ValueError(f"--set {key}: a reward term has 'weight' and 'params.<name>'")
+            object.__setattr__(obj, "weight", float(text))
+        elif dataclasses.is_dataclass(obj) and hasattr(obj, last):
+            setattr(obj, last, _parse(text, getattr(obj, last)))
+        else:
+            raise ValueError(f"--set {key}: no field {last!r}")
+    except ValueError as exc:
+        if str(exc).startswith("--set"):
+            raise
+        raise ValueError(f"--set {key}: {exc}") from None

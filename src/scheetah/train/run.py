@@ -1,0 +1,318 @@
+"""``scheetah train``: a run directory, rsl-rl's OnPolicyRunner, atomic checkpoints, resume, export.
+
+A run directory holds ``config.json`` (the resolved config), TensorBoard events, ``model_<it>.pt``
+checkpoints (written to a temporary file, then renamed) and, at the end, ``exported/policy.onnx``
+with ``exported/policy.json``. A checkpoint carries, besides rsl-rl's networks and optimizer, the
+curriculum state, the adaptive learning rate and every random generator, so that ``--resume``
+continues where the run stopped.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import io
+import json
+import os
+import re
+import signal
+import time
+from pathlib import Path
+
+import torch
+from rsl_rl.runners import OnPolicyRunner
+
+from scheetah.envs.locomotion import LocomotionEnv
+from scheetah.mdp import observations as obs_layout
+from scheetah.mdp import rewards as R
+from scheetah.robot import spec
+from scheetah.tasks import TaskConfig
+from scheetah.train.ppo import train_cfg
+
+CHECKPOINT = re.compile(r"model_(\d+)\.pt$")
+
+
+class TrainError(Exception):
+    """A problem with the user's input (bad run directory, wrong checkpoint): one line, exit 2."""
+
+
+class _Stop(Exception):
+    pass
+
+
+# --- configs as JSON ---------------------------------------------------------------------------
+
+
+def config_to_dict(cfg: TaskConfig) -> dict:
+    """The resolved config as JSON-able data (reward functions by name)."""
+    d = dataclasses.asdict(dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, rewards={})))
+    d["env"]["rewards"] = {
+        name: {"func": t.func.__name__, "weight": t.weight, "params": dict(t.params)}
+        for name, t in cfg.env.rewards.items()
+    }
+    return d
+
+
+def _from_dict(cls, data: dict):
+    kwargs = {}
+    hints = {f.name: f for f in dataclasses.fields(cls)}
+    for key, value in data.items():
+        if key not in hints:
+            raise TrainError(f"config.json: unknown field {key!r} in {cls.__name__}")
+        f = hints[key]
+        default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc]
+        if dataclasses.is_dataclass(default) and isinstance(value, dict):
+            kwargs[key] = _from_dict(type(default), value)
+        elif isinstance(default, tuple) and isinstance(value, list):
+            kwargs[key] = tuple(value)
+        else:
+            kwargs[key] = value
+    return cls(**kwargs)
+
+
+def config_from_dict(data: dict) -> TaskConfig:
+    """Inverse of :func:`config_to_dict`."""
+    data = json.loads(json.dumps(data))
+    rewards = data["env"].pop("rewards")
+    cfg = _from_dict(TaskConfig, data)
+    terms = {}
+    for name, t in rewards.items():
+        func = getattr(R, t["func"], None)
+        if func is None:
+            raise TrainError(f"config.json: unknown reward function {t['func']!r}")
+        params = {k: tuple(v) if isinstance(v, list) else v for k, v in t["params"].items()}
+        terms[name] = R.RewardTerm(func, float(t["weight"]), params)
+    cfg.env.rewards = terms
+    return cfg
+
+
+# --- the runner ----------------------------------------------------------------------------------
+
+
+def _configure_cpu_distributed(runner: OnPolicyRunner) -> None:
+    """rsl-rl's multi-GPU path with gloo on CPU: the same data-parallel PPO (rank 0 broadcasts the
+    parameters, gradients are all-reduced), each process with its own env batch."""
+    runner.gpu_world_size = int(os.getenv("WORLD_SIZE", "1"))
+    runner.is_distributed = runner.gpu_world_size > 1
+    runner.gpu_local_rank = int(os.getenv("LOCAL_RANK", "0"))
+    runner.gpu_global_rank = int(os.getenv("RANK", "0"))
+    if not runner.is_distributed:
+        runner.cfg["multi_gpu"] = None
+        return
+    runner.cfg["multi_gpu"] = {
+        "global_rank": runner.gpu_global_rank,
+        "local_rank": runner.gpu_local_rank,
+        "world_size": runner.gpu_world_size,
+    }
+    if not torch.distributed.is_initialized():
+        torch.distributed.init_process_group(
+            backend="gloo", rank=runner.gpu_global_rank, world_size=runner.gpu_world_size
+        )
+
+
+class Runner(OnPolicyRunner):
+    """OnPolicyRunner with atomic checkpoints that carry the whole training state."""
+
+    def __init__(self, env: LocomotionEnv, cfg: TaskConfig, log_dir: str | None):
+        self.task_cfg = cfg
+        super().__init__(env, train_cfg(cfg.ppo), log_dir=log_dir, device="cpu")
+
+    def _configure_multi_gpu(self) -> None:
+        if self.device == "cpu":
+            _configure_cpu_distributed(self)
+        else:
+            super()._configure_multi_gpu()
+
+    def training_state(self) -> dict:
+        env: LocomotionEnv = self.env  # type: ignore[assignment]
+        return {
+            "robot": env.cfg.robot,
+            "task": self.task_cfg.task,
+            "curriculum": dataclasses.asdict(env.curriculum),
+            "learning_rate": self.alg.learning_rate,
+            "torch_rng": torch.get_rng_state(),
+            "env_generator": env.generator.get_state(),
+            "env_np_rng": env.np_rng.bit_generator.state,
+        }
+
+    def save(self, path: str, infos: dict | None = None) -> None:
+        if self.gpu_global_rank != 0:
+            return
+        saved = self.alg.save()
+        saved["iter"] = self.current_learning_iteration
+        saved["infos"] = {**(infos or {}), **self.training_state()}
+        tmp = f"{path}.tmp{os.getpid()}"
+        torch.save(saved, tmp)
+        os.replace(tmp, path)  # a crash mid-write never leaves a truncated checkpoint
+
+    def restore(self, path: Path) -> None:
+        try:
+            infos = self.load(str(path))
+        except Exception as exc:  # noqa: BLE001 - any unreadable file is the user's bad input
+            raise TrainError(f"cannot read checkpoint {path}: {type(exc).__name__}: {exc}") from None
+        env: LocomotionEnv = self.env  # type: ignore[assignment]
+        infos = infos or {}
+        if infos.get("robot") not in (None, env.cfg.robot):
+            raise TrainError(f"checkpoint {path} is for --robot {infos['robot']}, not {env.cfg.robot}")
+        if "curriculum" in infos:
+            env.curriculum.lin_fraction = infos["curriculum"]["lin_fraction"]
+            env.curriculum.ang_fraction = infos["curriculum"]["ang_fraction"]
+        if "learning_rate" in infos:
+            self.alg.learning_rate = infos["learning_rate"]
+        if "torch_rng" in infos:
+            torch.set_rng_state(infos["torch_rng"])
+            env.generator.set_state(infos["env_generator"])
+            env.np_rng.bit_generator.state = infos["env_np_rng"]
+        self.current_learning_iteration += 1  # the saved iteration is done
+
+
+def newest_checkpoint(run_dir: Path) -> Path | None:
+    found = [(int(m.group(1)), p) for p in run_dir.glob("model_*.pt") if (m := CHECKPOINT.search(p.name))]
+    return max(found)[1] if found else None
+
+
+# --- export ---------------------------------------------------------------------------------------
+
+
+def policy_description(env: LocomotionEnv, task: str) -> dict:
+    """Enough for a program outside this project to run the exported policy."""
+    names = env.joint_names
+    return {
+        "format": "scheetah-policy/1",
+        "robot": env.cfg.robot,
+        "task": task,
+        "onnx": {"file": "policy.onnx", "input": "obs", "output": "actions", "batch": 1},
+        "observation": obs_layout.layout(names)["policy"],
+        "critic_observation": obs_layout.layout(names)["critic"],
+        "joint_order": list(names),
+        "default_joint_pos": [spec.default_angle(n) for n in names],
+        "action_scale": [spec.action_scale(n) for n in names],
+        "action_clip": env.cfg.action_clip,
+        "target": "q_target = default_joint_pos + action_scale * clip(action, -action_clip, action_clip)",
+        "control_dt": env.dt,
+        "physics_dt": env.physics_dt,
+        "decimation": env.cfg.decimation,
+        "motors": {
+            "legs": dataclasses.asdict(spec.LEG_MOTOR),
+            "spine": dataclasses.asdict(spec.SPINE_MOTOR),
+        },
+    }
+
+
+def export(runner: Runner, out: Path) -> Path:
+    """``policy.onnx`` (one self-contained file, normaliser included) and ``policy.json``."""
+    import logging
+    import warnings
+
+    import onnx
+
+    out.mkdir(parents=True, exist_ok=True)
+    logging.getLogger("torch.onnx").setLevel(logging.ERROR)
+    with contextlib.redirect_stdout(io.StringIO()), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        runner.export_policy_to_onnx(str(out), "policy.onnx")
+    path = out / "policy.onnx"
+    model = onnx.load(str(path))  # pulls in torch's external weights file, if it wrote one
+    onnx.save(model, str(path), save_as_external_data=False)
+    (out / "policy.onnx.data").unlink(missing_ok=True)
+    (out / "policy.json").write_text(
+        json.dumps(policy_description(runner.env, runner.task_cfg.task), indent=2)
+    )
+    return out
+
+
+# --- the loop -------------------------------------------------------------------------------------
+
+
+def train(cfg: TaskConfig, run_dir: Path, resume: bool = False, show_progress: bool = True) -> Path:
+    """Train ``cfg`` into ``run_dir`` (resuming its newest checkpoint if asked); returns the
+    exported policy's folder."""
+    from tqdm import tqdm
+
+    rank = int(os.getenv("RANK", "0"))
+    world = int(os.getenv("WORLD_SIZE", "1"))
+    if world > 1:
+        cfg.env.seed += rank  # each process its own robots
+    torch.manual_seed(cfg.env.seed)
+    torch.set_num_threads(max(1, (cfg.env.threads or len(os.sched_getaffinity(0))) // world))
+    env = LocomotionEnv(cfg.env)
+    runner = Runner(env, cfg, log_dir=str(run_dir) if rank == 0 else None)
+    start = 0
+    if resume:
+        ckpt = newest_checkpoint(run_dir)
+        if ckpt is None:
+            raise TrainError(f"--resume {run_dir}: no checkpoint (model_*.pt) in it")
+        runner.restore(ckpt)
+        start = runner.current_learning_iteration
+    remaining = cfg.iterations - start
+    if remaining <= 0:
+        return export(runner, run_dir / "exported")
+
+    bar = tqdm(
+        total=cfg.iterations,
+        initial=start,
+        disable=not show_progress or rank != 0,
+        unit="it",
+        dynamic_ncols=True,
+    )
+    stop = {"signal": None}
+    steps_per_it = env.num_envs * cfg.ppo.num_steps_per_env * world
+    original_log = runner.logger.log
+
+    def log(**kw):
+        extra = env.update_curriculum()
+        with contextlib.redirect_stdout(io.StringIO()):  # our progress bar instead of rsl-rl's block
+            original_log(**kw)
+        if runner.logger.writer is not None:
+            for key, value in extra.items():
+                runner.logger.writer.add_scalar(key, value, kw["it"])
+        rewards = env.recent_rewards
+        elapsed = kw["collect_time"] + kw["learn_time"]
+        post = {
+            "steps/s": f"{steps_per_it / max(elapsed, 1e-9):,.0f}",
+            "vx_max": f"{extra['Curriculum/max_lin_vel_x']:.1f}",
+        }
+        for k in (
+            "track_lin_vel_xy_exp",
+            "track_ang_vel_z_exp",
+            "gallop_gait",
+            "spine_undulation",
+            "upright",
+        ):
+            if k in rewards:
+                post[k.replace("_exp", "").replace("track_", "")] = f"{rewards[k]:.2f}"
+        bar.set_postfix(post, refresh=False)
+        bar.update(1)
+        if stop["signal"] is not None:
+            runner.current_learning_iteration = kw["it"]
+            runner.save(str(run_dir / f"model_{kw['it']}.pt"))
+            raise _Stop
+
+    runner.logger.log = log  # type: ignore[method-assign]
+
+    def on_signal(signum, _frame):
+        stop["signal"] = signum
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    t0 = time.time()
+    try:
+        runner.learn(remaining)
+    except _Stop:
+        bar.close()
+        raise KeyboardInterrupt(
+            f"stopped by signal {stop['signal']}; checkpoint saved in {run_dir}"
+        ) from None
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+    bar.close()
+    if rank != 0:
+        return run_dir / "exported"
+    out = export(runner, run_dir / "exported")
+    (run_dir / "summary.json").write_text(
+        json.dumps(
+            {"iterations": cfg.iterations, "wall_s": time.time() - t0, "steps": steps_per_it * remaining},
+            indent=2,
+        )
+    )
+    return out
