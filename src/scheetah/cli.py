@@ -104,14 +104,17 @@ def _cmd_train(args: argparse.Namespace) -> int:
     if args.print_config:
         print(json.dumps(config_to_dict(cfg), indent=2))
         return 0
+    rank = int(os.environ.get("RANK", "0"))  # under torchrun only rank 0 writes the run directory
     if not args.resume:
         stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
         run_dir = Path(args.log_dir) / f"{cfg.task}-{cfg.env.robot}-{stamp}"
-        if run_dir.exists():
-            raise UserError(f"{run_dir} exists; not overwriting it")
-        run_dir.mkdir(parents=True)
-    (run_dir / "config.json").write_text(json.dumps(config_to_dict(cfg), indent=2))
-    print(f"run: {run_dir}", flush=True)
+        if rank == 0:
+            if run_dir.exists():
+                raise UserError(f"{run_dir} exists; not overwriting it")
+            run_dir.mkdir(parents=True)
+    if rank == 0:
+        _write_atomic(run_dir / "config.json", json.dumps(config_to_dict(cfg), indent=2))
+        print(f"run: {run_dir}", flush=True)
     try:
         out = train(cfg, run_dir, resume=bool(args.resume), show_progress=not args.no_progress)
     except TrainError as exc:
@@ -122,7 +125,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
             f"resume with: scheetah train {cfg.task} --resume {run_dir}"
         )
         return 130
-    print(f"policy: {out / 'policy.onnx'}\nlayout: {out / 'policy.json'}")
+    if rank == 0:
+        print(f"policy: {out / 'policy.onnx'}\nlayout: {out / 'policy.json'}")
     return 0
 
 

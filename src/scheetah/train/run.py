@@ -146,14 +146,22 @@ class Runner(OnPolicyRunner):
         os.replace(tmp, path)  # a crash mid-write never leaves a truncated checkpoint
 
     def restore(self, path: Path) -> None:
-        try:
-            infos = self.load(str(path))
-        except Exception as exc:  # noqa: BLE001 - any unreadable file is the user's bad input
-            raise TrainError(f"cannot read checkpoint {path}: {type(exc).__name__}: {exc}") from None
         env: LocomotionEnv = self.env  # type: ignore[assignment]
-        infos = infos or {}
+        try:
+            loaded = torch.load(str(path), weights_only=False, map_location="cpu")
+            infos = loaded.get("infos") or {}
+        except Exception as exc:  # noqa: BLE001 - any unreadable file is the user's bad input
+            raise TrainError(f"cannot read checkpoint {path}: {type(exc).__name__}") from None
         if infos.get("robot") not in (None, env.cfg.robot):
             raise TrainError(f"checkpoint {path} is for --robot {infos['robot']}, not {env.cfg.robot}")
+        try:
+            if self.alg.load(loaded, None, True):
+                self.current_learning_iteration = loaded["iter"]
+        except Exception as exc:  # noqa: BLE001
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+            raise TrainError(
+                f"checkpoint {path} does not fit this run: {type(exc).__name__} {first}"
+            ) from None
         if "curriculum" in infos:
             env.curriculum.lin_fraction = infos["curriculum"]["lin_fraction"]
             env.curriculum.ang_fraction = infos["curriculum"]["ang_fraction"]
@@ -244,6 +252,8 @@ def train(cfg: TaskConfig, run_dir: Path, resume: bool = False, show_progress: b
             raise TrainError(f"--resume {run_dir}: no checkpoint (model_*.pt) in it")
         runner.restore(ckpt)
         start = runner.current_learning_iteration
+        if rank == 0:
+            print(f"resuming from {ckpt.name}: iteration {start} of {cfg.iterations}", flush=True)
     remaining = cfg.iterations - start
     if remaining <= 0:
         return export(runner, run_dir / "exported")
