@@ -130,6 +130,16 @@ def _cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_curves(args: argparse.Namespace) -> int:
+    from scheetah.train.curves import plot
+
+    run_dir = Path(args.run_dir)
+    if not run_dir.is_dir():
+        raise UserError(f"{run_dir} is not a run directory")
+    print(plot(run_dir, Path(args.out) if args.out else run_dir / "curves.png"))
+    return 0
+
+
 def _cmd_model_export(args: argparse.Namespace) -> int:
     from scheetah.robot import robot_urdf, scene_mjcf
 
@@ -240,6 +250,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
     train.set_defaults(func=_cmd_train)
+
+    curves = sub.add_parser("curves", help="plot a run's TensorBoard curves (rewards, curriculum) to a PNG")
+    curves.add_argument("run_dir", help="a run directory of scheetah train")
+    curves.add_argument("--out", help="PNG to write (default: RUN_DIR/curves.png)")
+    curves.set_defaults(func=_cmd_curves)
 
     model = sub.add_parser("model", help="the robot model: export it, write its files, describe it")
     msub = model.add_subparsers(dest="model_command", required=True, parser_class=_Parser)
