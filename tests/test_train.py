@@ -216,3 +216,17 @@ def test_torchrun_two_processes_on_cpu(tmp_path):
     summary = json.loads((runs[0] / "summary.json").read_text())
     assert summary["steps"] == 2 * 8 * 8 * 2  # both processes' robots counted
     assert (runs[0] / "model_1.pt").exists() and (runs[0] / "exported" / "policy.onnx").exists()
+
+
+@pytest.mark.parametrize("task", sorted(TASKS))
+@pytest.mark.parametrize("robot", ["spine", "rigid"])
+def test_every_task_trains_for_both_robots(task, robot, tmp_path):
+    from scheetah.train.run import train
+
+    cfg = make_task(task, robot)
+    cfg.iterations, cfg.env.num_envs, cfg.env.threads = 2, 8, 1
+    cfg.ppo.hidden_dims, cfg.ppo.num_steps_per_env = (16,), 8
+    out = train(cfg, tmp_path, show_progress=False)
+    desc = json.loads((out / "policy.json").read_text())
+    assert desc["task"] == task and desc["robot"] == robot
+    assert len(desc["joint_order"]) == (15 if robot == "spine" else 12)
