@@ -84,9 +84,10 @@ def test_onnx_matches_the_torch_policy(finished_run):
     runner = Runner(LocomotionEnv(cfg.env), cfg, log_dir=None)
     runner.load(str(newest_checkpoint(finished_run)))
     obs = runner.env.get_observations()
-    expected = runner.get_inference_policy()(obs)[:1].detach().numpy()
+    expected = runner.get_inference_policy()(obs).detach().numpy()
     session = ort.InferenceSession(str(finished_run / "exported" / "policy.onnx"))
-    got = session.run(None, {"obs": obs["policy"][:1].numpy()})[0]
+    got = session.run(None, {"obs": obs["policy"].numpy()})[0]  # any batch size
+    assert got.shape == (16, 15)
     assert np.allclose(got, expected, atol=1e-5)
 
 

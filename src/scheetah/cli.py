@@ -140,6 +140,39 @@ def _cmd_curves(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_play(args: argparse.Namespace) -> int:
+    from scheetah.play import PlayConfig, has_display, interactive, record
+    from scheetah.policy import PolicyError
+
+    cfg = config_from_args(PlayConfig, args)
+    if cfg.seconds <= 0:
+        raise UserError("--seconds must be positive")
+    try:
+        if has_display() and not cfg.record:
+            interactive(cfg)
+        else:
+            print(f"video: {record(cfg)}")
+    except PolicyError as exc:
+        raise UserError(str(exc)) from None
+    return 0
+
+
+def _cmd_eval_track(args: argparse.Namespace) -> int:
+    from scheetah.eval.track import TrackConfig, evaluate
+    from scheetah.policy import PolicyError
+
+    cfg = config_from_args(TrackConfig, args)
+    if cfg.robots < 1 or cfg.seconds <= 0 or cfg.accel <= 0:
+        raise UserError("--robots, --seconds and --accel must be positive")
+    try:
+        result = evaluate(cfg)
+    except PolicyError as exc:
+        raise UserError(str(exc)) from None
+    print(json.dumps(result, indent=2))
+    print(f"results: {Path(cfg.out) / 'results.json'}")
+    return 0
+
+
 def _cmd_model_export(args: argparse.Namespace) -> int:
     from scheetah.robot import robot_urdf, scene_mjcf
 
@@ -250,6 +283,29 @@ def build_parser() -> argparse.ArgumentParser:
     )
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
     train.set_defaults(func=_cmd_train)
+
+    from scheetah.eval.track import TrackConfig
+    from scheetah.play import PlayConfig
+
+    play = sub.add_parser(
+        "play",
+        help="drive a policy: the viewer and the keyboard with a display, a video without one",
+        description="Drive a policy. With a display: MuJoCo's viewer, arrow keys change speed and turn, "
+        "space stops. Without a display (or with --record): a video of the commanded run in --out.",
+    )
+    add_config_args(play, PlayConfig)
+    play.set_defaults(func=_cmd_play)
+
+    evaluate = sub.add_parser("eval", help="measure policies (experiments write results.json and plots)")
+    esub = evaluate.add_subparsers(dest="experiment", required=True, parser_class=_Parser)
+    track = esub.add_parser(
+        "track",
+        help="does a policy hold a commanded velocity without falling? (mean v_x, falls)",
+        description="Robots start standing; the command ramps to (vx, vy, wz); the second half of the run "
+        "is measured: mean and spread of v_x, yaw rate, falls. Writes results.json and track.png.",
+    )
+    add_config_args(track, TrackConfig)
+    track.set_defaults(func=_cmd_eval_track)
 
     curves = sub.add_parser("curves", help="plot a run's TensorBoard curves (rewards, curriculum) to a PNG")
     curves.add_argument("run_dir", help="a run directory of scheetah train")

@@ -189,7 +189,7 @@ def policy_description(env: LocomotionEnv, task: str) -> dict:
         "format": "scheetah-policy/1",
         "robot": env.cfg.robot,
         "task": task,
-        "onnx": {"file": "policy.onnx", "input": "obs", "output": "actions", "batch": 1},
+        "onnx": {"file": "policy.onnx", "input": "obs", "output": "actions", "batch": "any"},
         "observation": obs_layout.layout(names)["policy"],
         "critic_observation": obs_layout.layout(names)["critic"],
         "joint_order": list(names),
@@ -208,21 +208,28 @@ def policy_description(env: LocomotionEnv, task: str) -> dict:
 
 
 def export(runner: Runner, out: Path) -> Path:
-    """``policy.onnx`` (one self-contained file, normaliser included) and ``policy.json``."""
+    """``policy.onnx`` (one self-contained file, observation normaliser included, any batch size)
+    and ``policy.json`` describing how to feed it."""
     import logging
     import warnings
 
-    import onnx
-
     out.mkdir(parents=True, exist_ok=True)
+    model = runner.alg.get_policy().as_onnx(verbose=False)
+    model.to("cpu").eval()
+    dim = runner.env.obs_dims["policy"]
     logging.getLogger("torch.onnx").setLevel(logging.ERROR)
     with contextlib.redirect_stdout(io.StringIO()), warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        runner.export_policy_to_onnx(str(out), "policy.onnx")
-    path = out / "policy.onnx"
-    model = onnx.load(str(path))  # pulls in torch's external weights file, if it wrote one
-    onnx.save(model, str(path), save_as_external_data=False)
-    (out / "policy.onnx.data").unlink(missing_ok=True)
+        torch.onnx.export(
+            model,
+            (torch.zeros(1, dim),),
+            str(out / "policy.onnx"),
+            input_names=["obs"],
+            output_names=["actions"],
+            dynamic_axes={"obs": {0: "batch"}, "actions": {0: "batch"}},
+            opset_version=18,
+            dynamo=False,  # the TorchScript exporter: one file, a dynamic batch axis
+        )
     (out / "policy.json").write_text(
         json.dumps(policy_description(runner.env, runner.task_cfg.task), indent=2)
     )

@@ -1,0 +1,1 @@
+"""Measuring instruments: experiments run on policies, results as JSON first, pictures second."""

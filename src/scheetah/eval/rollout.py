@@ -1,0 +1,80 @@
+"""Drive robots with a policy under fixed commands, with the training environment's physics."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from scheetah.envs.config import DomainRandConfig, EnvConfig
+from scheetah.envs.locomotion import LocomotionEnv
+from scheetah.mdp.commands import CommandConfig
+from scheetah.policy import Policy
+
+
+@dataclass
+class Trace:
+    """What happened, per control step and robot."""
+
+    t: np.ndarray
+    """(T,) time, s."""
+    vx: np.ndarray
+    """(T, N) forward velocity in the base frame, m/s."""
+    wz: np.ndarray
+    """(T, N) yaw rate, rad/s."""
+    command: np.ndarray
+    """(T, N, 3) the command the robots received."""
+    joint_pos: np.ndarray
+    """(T, N, A) joint angles."""
+    contact: np.ndarray
+    """(T, N, 4) foot contacts at the end of each step."""
+    fell: np.ndarray
+    """(N,) the robot fell at least once (a fall resets it)."""
+    qpos: np.ndarray
+    """(T, nq) the first robot's MuJoCo state, for rendering."""
+
+
+def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, wz: float, accel: float,
+             seed: int = 0, threads: int = 0) -> LocomotionEnv:  # fmt: skip
+    """The training env with no randomisation, commands fixed at (vx, vy, wz) and ramped at ``accel``."""
+    commands = CommandConfig(
+        lin_vel_x=(vx, vx), lin_vel_y=(vy, vy), ang_vel_z=(wz, wz), resample_s=1e9, small_lin=0.0,
+        standing_fraction=0.0, ramp=True, lin_accel=(accel, accel), yaw_accel=(accel, accel),
+    )  # fmt: skip
+    cfg = EnvConfig(
+        robot=policy.robot, num_envs=robots, threads=threads, seed=seed, episode_length_s=seconds + 1.0,
+        commands=commands, randomization=DomainRandConfig.off(), joint_noise=0.0,
+    )  # fmt: skip
+    return LocomotionEnv(cfg)
+
+
+def run(policy: Policy, env: LocomotionEnv, seconds: float) -> Trace:
+    steps = int(round(seconds / env.dt))
+    obs = env.get_observations()
+    rows: dict[str, list] = {k: [] for k in ("vx", "wz", "command", "joint_pos", "contact", "qpos")}
+    fell = np.zeros(env.num_envs, dtype=bool)
+    for _ in range(steps):
+        actions = torch.from_numpy(policy(obs["policy"].numpy()))
+        obs, _, done, extras = env.step(actions)
+        fell |= (done & ~extras["time_outs"]).numpy()
+        s = env.state
+        rows["vx"].append(s.lin_vel_b[:, 0].numpy().copy())
+        rows["wz"].append(s.ang_vel_b[:, 2].numpy().copy())
+        rows["command"].append(s.command.numpy().copy())
+        rows["joint_pos"].append(s.joint_pos.numpy().copy())
+        rows["contact"].append(s.feet.contact.numpy().copy())
+        rows["qpos"].append(np.array(env.sim.qpos[0]))
+    arrays = {k: np.stack(v) for k, v in rows.items()}
+    return Trace(t=np.arange(1, steps + 1) * env.dt, fell=fell, **arrays)
+
+
+def to_jsonable(obj):
+    if dataclasses.is_dataclass(obj):
+        return {k: to_jsonable(v) for k, v in dataclasses.asdict(obj).items()}
+    if isinstance(obj, dict):
+        return {k: to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return obj

@@ -1,0 +1,87 @@
+"""``scheetah eval track``: does a policy hold a commanded velocity without falling?
+
+Robots start standing, the command ramps to (v_x, v_y, ω_z), and the second half of the run is
+measured: mean and spread of the forward speed and yaw rate, and how many robots fell.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from scheetah.eval.rollout import eval_env, run
+from scheetah.policy import Policy
+
+
+@dataclass
+class TrackConfig:
+    """A velocity-tracking check."""
+
+    policy: str = "policies/gallop-spine"
+    """Policy folder (policy.onnx + policy.json) or a run directory."""
+    vx: float = 2.0
+    """Commanded forward velocity, m/s."""
+    vy: float = 0.0
+    """Commanded lateral velocity, m/s."""
+    wz: float = 0.0
+    """Commanded yaw rate, rad/s."""
+    accel: float = 2.0
+    """Acceleration limit of the command ramp, m/s² (and rad/s²)."""
+    robots: int = 32
+    """Robots run together (each its own trial)."""
+    seconds: float = 10.0
+    """Length of the run; its second half is measured."""
+    seed: int = 0
+    """Seed of the observation noise."""
+    out: str = "out/eval/track"
+    """Folder for results.json and track.png."""
+
+
+def evaluate(cfg: TrackConfig) -> dict:
+    policy = Policy(Path(cfg.policy))
+    env = eval_env(policy, cfg.robots, cfg.seconds, cfg.vx, cfg.vy, cfg.wz, cfg.accel, cfg.seed)
+    trace = run(policy, env, cfg.seconds)
+    half = len(trace.t) // 2
+    vx, wz = trace.vx[half:], trace.wz[half:]
+    result = {
+        "policy": str(policy.folder),
+        "robot": policy.robot,
+        "command": [cfg.vx, cfg.vy, cfg.wz],
+        "robots": cfg.robots,
+        "seconds": cfg.seconds,
+        "mean_vx": float(vx.mean()),
+        "std_vx": float(vx.std()),
+        "vx_error": float(np.abs(vx - cfg.vx).mean()),
+        "mean_wz": float(wz.mean()),
+        "falls": int(trace.fell.sum()),
+        "fall_rate": float(trace.fell.mean()),
+    }
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.json").write_text(json.dumps(result, indent=2))
+    _plot(trace, cfg, out / "track.png")
+    return result
+
+
+def _plot(trace, cfg: TrackConfig, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    m, s = trace.vx.mean(1), trace.vx.std(1)
+    ax.plot(trace.t, trace.command[:, 0, 0], "k--", lw=1, label="command v_x")
+    ax.plot(trace.t, m, lw=1.5, label=f"v_x, mean of {trace.vx.shape[1]} robots")
+    ax.fill_between(trace.t, m - s, m + s, alpha=0.25)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("m/s")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    ax.set_title(f"velocity tracking, {trace.fell.sum()} of {len(trace.fell)} fell")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

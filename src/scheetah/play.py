@@ -1,0 +1,95 @@
+"""``scheetah play``: drive a policy. With a display, MuJoCo's viewer and the keyboard (arrows: speed
+and turn, space: stop); without one, a video of the commanded run."""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from scheetah.eval.rollout import eval_env, run
+from scheetah.policy import Policy
+
+
+@dataclass
+class PlayConfig:
+    """Watch a policy."""
+
+    policy: str = "policies/gallop-spine"
+    """Policy folder (policy.onnx + policy.json) or a run directory."""
+    vx: float = 1.0
+    """Forward velocity command, m/s (the starting one in the viewer)."""
+    vy: float = 0.0
+    """Lateral velocity command, m/s."""
+    wz: float = 0.0
+    """Yaw-rate command, rad/s."""
+    seconds: float = 10.0
+    """Length of the recorded video."""
+    out: str = "out/play"
+    """Folder for the video."""
+    record: bool = False
+    """Record a video even when a display exists."""
+
+
+def has_display() -> bool:
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def record(cfg: PlayConfig, width: int = 640, height: int = 480, fps: int = 50) -> Path:
+    import imageio.v3 as iio
+    import mujoco
+
+    policy = Policy(Path(cfg.policy))
+    env = eval_env(policy, 1, cfg.seconds, cfg.vx, cfg.vy, cfg.wz, accel=2.0, threads=1)
+    trace = run(policy, env, cfg.seconds)
+    model = env.sim.model
+    data = mujoco.MjData(model)
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.azimuth, cam.elevation, cam.distance = 150.0, -15.0, 2.2
+    frames = []
+    with mujoco.Renderer(model, height, width) as renderer:
+        for qpos in trace.qpos:
+            data.qpos[:] = qpos
+            mujoco.mj_forward(model, data)
+            cam.lookat[:] = (data.qpos[0] - 0.15, data.qpos[1], 0.3)
+            renderer.update_scene(data, camera=cam)
+            frames.append(renderer.render().copy())
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"{policy.task}-{policy.robot}-vx{cfg.vx:g}-wz{cfg.wz:g}.mp4"
+    iio.imwrite(path, np.stack(frames), plugin="FFMPEG", fps=fps, codec="libx264", macro_block_size=1)
+    return path
+
+
+def interactive(cfg: PlayConfig) -> None:  # pragma: no cover - needs a display
+    import mujoco
+    import mujoco.viewer
+
+    policy = Policy(Path(cfg.policy))
+    env = eval_env(policy, 1, 3600.0, cfg.vx, cfg.vy, cfg.wz, accel=2.0, threads=1)
+    command = np.array([cfg.vx, cfg.vy, cfg.wz])
+    keys = {265: (0, 0.5), 264: (0, -0.5), 263: (2, 0.5), 262: (2, -0.5)}  # GLFW arrow keys
+
+    def on_key(key: int) -> None:
+        if key == 32:
+            command[:] = 0.0
+        elif key in keys:
+            i, step = keys[key]
+            command[i] += step
+        env.command_target[:] = torch.from_numpy(command).float()
+
+    data = mujoco.MjData(env.sim.model)
+    obs = env.get_observations()
+    with mujoco.viewer.launch_passive(env.sim.model, data, key_callback=on_key) as viewer:
+        while viewer.is_running():
+            start = time.time()
+            obs, *_ = env.step(torch.from_numpy(policy(obs["policy"].numpy())))
+            data.qpos[:] = env.sim.qpos[0]
+            mujoco.mj_forward(env.sim.model, data)
+            viewer.sync()
+            time.sleep(max(0.0, env.dt - (time.time() - start)))

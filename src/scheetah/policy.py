@@ -1,0 +1,54 @@
+"""Load an exported policy folder (``policy.onnx`` + ``policy.json``) and run it on observations."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from scheetah.mdp import observations as obs_layout
+from scheetah.robot import spec
+
+
+class PolicyError(Exception):
+    """The folder is not a usable policy for the request: one line for the user."""
+
+
+class Policy:
+    """A policy as a program outside this project would run it: ONNX Runtime and its JSON."""
+
+    def __init__(self, folder: Path, robot: str | None = None):
+        folder = Path(folder)
+        desc_file, onnx_file = folder / "policy.json", folder / "policy.onnx"
+        exported = folder / "exported"
+        if not desc_file.exists() and (exported / "policy.json").exists():  # a run directory
+            folder, desc_file, onnx_file = exported, exported / "policy.json", exported / "policy.onnx"
+        if not desc_file.is_file() or not onnx_file.is_file():
+            raise PolicyError(f"{folder}: no policy.json and policy.onnx there")
+        try:
+            self.desc = json.loads(desc_file.read_text())
+            self.robot = self.desc["robot"]
+            self.joint_order = tuple(self.desc["joint_order"])
+        except (json.JSONDecodeError, KeyError, TypeError) as exc:
+            raise PolicyError(f"{desc_file}: not a scheetah policy description ({exc})") from None
+        if robot is not None and robot != self.robot:
+            raise PolicyError(f"{folder} is a policy for --robot {self.robot}, not {robot}")
+        if self.joint_order != spec.joint_names(self.robot):
+            raise PolicyError(f"{desc_file}: joint order does not match the {self.robot} robot")
+        expected = obs_layout.layout(self.joint_order)["policy"]
+        if self.desc.get("observation", {}).get("size") != expected["size"]:
+            raise PolicyError(
+                f"{desc_file}: observation layout differs from this version's ({expected['size']})"
+            )
+        import onnxruntime as ort
+
+        try:
+            self.session = ort.InferenceSession(str(onnx_file), providers=["CPUExecutionProvider"])
+        except Exception as exc:  # noqa: BLE001 - a corrupt file is the user's input
+            raise PolicyError(f"{onnx_file}: cannot load ({type(exc).__name__})") from None
+        self.folder = folder
+        self.task = self.desc.get("task", "?")
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return self.session.run(None, {"obs": np.asarray(obs, dtype=np.float32)})[0]

@@ -1,0 +1,85 @@
+"""Policies from outside: loading an exported folder, the tracking check, the video of `play`."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+import torch
+
+from scheetah.policy import Policy, PolicyError
+from scheetah.tasks import make_task
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    from scheetah.train.run import train
+
+    cfg = make_task("gallop", "spine")
+    cfg.iterations, cfg.env.num_envs, cfg.env.threads = 1, 8, 1
+    cfg.ppo.hidden_dims, cfg.ppo.num_steps_per_env = (16,), 8
+    return train(cfg, tmp_path_factory.mktemp("run"), show_progress=False)
+
+
+@pytest.fixture(scope="module")
+def zero_policy(exported, tmp_path_factory):
+    """A known answer: a policy that always outputs 0 holds the default pose, so it stands still."""
+    folder = tmp_path_factory.mktemp("zero")
+    shutil.copy(exported / "policy.json", folder / "policy.json")
+    dim = json.loads((exported / "policy.json").read_text())["observation"]["size"]
+    net = torch.nn.Linear(dim, 15)
+    torch.nn.init.zeros_(net.weight)
+    torch.nn.init.zeros_(net.bias)
+    torch.onnx.export(
+        net,
+        (torch.zeros(1, dim),),
+        str(folder / "policy.onnx"),
+        input_names=["obs"],
+        output_names=["actions"],
+        dynamic_axes={"obs": {0: "batch"}, "actions": {0: "batch"}},
+        dynamo=False,
+    )
+    return folder
+
+
+def test_policy_loads_and_runs_any_batch(exported):
+    policy = Policy(exported)
+    assert policy.robot == "spine" and policy.task == "gallop"
+    assert policy(np.zeros((5, 57), np.float32)).shape == (5, 15)
+    assert Policy(exported.parent).folder == exported  # a run directory works too
+
+
+def test_policy_refuses_wrong_robot_and_corrupt_files(exported, tmp_path):
+    with pytest.raises(PolicyError, match="rigid"):
+        Policy(exported, robot="rigid")
+    broken = tmp_path / "broken"
+    shutil.copytree(exported, broken)
+    (broken / "policy.onnx").write_bytes(b"garbage")
+    with pytest.raises(PolicyError, match="cannot load"):
+        Policy(broken)
+    with pytest.raises(PolicyError, match="no policy.json"):
+        Policy(tmp_path / "nowhere")
+
+
+def test_track_on_the_zero_policy_stands_still(zero_policy, tmp_path):
+    from scheetah.eval.track import TrackConfig, evaluate
+
+    result = evaluate(TrackConfig(policy=str(zero_policy), vx=1.0, robots=4, seconds=2.0, out=str(tmp_path)))
+    assert result["falls"] == 0
+    assert abs(result["mean_vx"]) < 0.05  # holding the default pose goes nowhere
+    assert result["vx_error"] == pytest.approx(1.0, abs=0.05)
+    assert json.loads((tmp_path / "results.json").read_text())["robots"] == 4
+    assert (tmp_path / "track.png").stat().st_size > 1000
+
+
+def test_play_records_a_video_without_a_display(zero_policy, tmp_path, monkeypatch):
+    import imageio.v3 as iio
+
+    from scheetah.play import PlayConfig, record
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    path = record(PlayConfig(policy=str(zero_policy), seconds=0.4, out=str(tmp_path)), width=160, height=120)
+    frames = iio.imread(path, plugin="FFMPEG", index=None)
+    assert frames.shape[0] == 20 and frames.shape[1:3] == (120, 160)
