@@ -84,14 +84,15 @@ def turn(robot: str) -> TaskConfig:
 
 def righting(robot: str) -> TaskConfig:
     """Free fall from 2 m in a random orientation (up to a full inversion), ending standing on four
-    feet. Episodes of 3 s (release); trunk contacts are part of the manoeuvre, not a failure."""
+    feet. Episodes of 3 s (release). Success is the paper's: a four-foot landing with the trunk never
+    touching the ground, so a trunk, spine-link or thigh contact ends the episode as a failure."""
     T = R.RewardTerm
     commands = CommandConfig(lin_vel_x=(0.0, 0.0), lin_vel_y=(0.0, 0.0), ang_vel_z=(0.0, 0.0), ramp=False)
     rewards = {
         "upright": T(R.upright, 3.0),
         "base_height_exp": T(R.base_height_exp, 2.0, {"target": 0.37}),
         "feet_on_floor": T(R.feet_on_floor, 0.5),
-        "undesired_contacts": T(R.undesired_contacts, -0.2),
+        "alive": T(R.alive, 1.0),
         "ang_vel_xy_l2": T(R.ang_vel_xy_l2, -0.005),
         "action_rate_l2": T(R.action_rate_l2, -0.005),
         "contact_forces": T(R.contact_forces, -1.5e-4),
@@ -105,7 +106,7 @@ def righting(robot: str) -> TaskConfig:
         fall_height=2.0,
         fall_orientation="random",
         episode_length_s=3.0,
-        contact_grace_s=3.0,
+        contact_grace_s=0.0,
         randomization=DomainRandConfig(push=False),
     )
     return TaskConfig(task="righting", env=env, iterations=800)
