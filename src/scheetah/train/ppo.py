@@ -44,6 +44,9 @@ class PPOConfig:
     """Iterations between checkpoints."""
     obs_normalization: bool = True
     """Running mean/std normalisation of observations (part of the exported policy)."""
+    device: str = "cpu"
+    """Where the networks learn: ``cpu`` or ``cuda`` (the physics stays on the CPU; under torchrun
+    ``cuda`` becomes ``cuda:<LOCAL_RANK>`` and rsl-rl's NCCL path is used)."""
     compile: bool = False
     """torch.compile the actor and critic: the update 25 % faster on CPU after about 35 s of
     compilation (needs a C++ compiler)."""

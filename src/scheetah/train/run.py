@@ -115,7 +115,10 @@ class Runner(OnPolicyRunner):
 
     def __init__(self, env: LocomotionEnv, cfg: TaskConfig, log_dir: str | None):
         self.task_cfg = cfg
-        super().__init__(env, train_cfg(cfg.ppo), log_dir=log_dir, device="cpu")
+        device = cfg.ppo.device
+        if device == "cuda" and int(os.getenv("WORLD_SIZE", "1")) > 1:
+            device = f"cuda:{int(os.getenv('LOCAL_RANK', '0'))}"
+        super().__init__(env, train_cfg(cfg.ppo), log_dir=log_dir, device=device)
 
     def _configure_multi_gpu(self) -> None:
         if self.device == "cpu":
@@ -148,7 +151,7 @@ class Runner(OnPolicyRunner):
     def restore(self, path: Path) -> None:
         env: LocomotionEnv = self.env  # type: ignore[assignment]
         try:
-            loaded = torch.load(str(path), weights_only=False, map_location="cpu")
+            loaded = torch.load(str(path), weights_only=False, map_location=self.device)
             infos = loaded.get("infos") or {}
         except Exception as exc:  # noqa: BLE001 - any unreadable file is the user's bad input
             raise TrainError(f"cannot read checkpoint {path}: {type(exc).__name__}") from None
