@@ -117,7 +117,7 @@ def test_overrides_reach_any_field():
 
 
 def test_resume_after_sigkill_loses_at_most_one_save_interval(tmp_path):
-    args = ["train", "gallop", *TINY, "--iterations", "8", "--save-interval", "2", "--log-dir", "runs"]
+    args = ["train", "gallop", *TINY, "--iterations", "30", "--save-interval", "2", "--log-dir", "runs"]
     proc = subprocess.Popen(
         [sys.executable, "-m", "scheetah.cli", *args],
         cwd=tmp_path,
@@ -137,9 +137,9 @@ def test_resume_after_sigkill_loses_at_most_one_save_interval(tmp_path):
     assert saved["iter"] >= 4  # at most one save interval (2 iterations) was lost
     resumed = scheetah("train", "gallop", "--resume", str(run), "--no-progress", cwd=tmp_path)
     assert resumed.returncode == 0, resumed.stderr[-2000:]
-    assert f"resuming from {newest.name}: iteration {saved['iter'] + 1} of 8" in resumed.stdout
-    final = torch.load(run / "model_7.pt", weights_only=False)
-    assert final["iter"] == 7
+    assert f"resuming from {newest.name}: iteration {saved['iter'] + 1} of 30" in resumed.stdout
+    final = torch.load(run / "model_29.pt", weights_only=False)
+    assert final["iter"] == 29
     # training state continued rather than restarted: the observation normaliser kept counting
     key = next(k for k in saved["actor_state_dict"] if k.endswith("count"))
     per_iteration = 16 * 8
