@@ -199,3 +199,24 @@ def test_gymnasium_view_passes_the_checker():
         obs1, r, terminated, truncated, _ = env.step(env.action_space.sample() * 0.01)
         total += r
     assert np.isfinite(total)
+
+
+def test_foot_timers_bridge_short_gaps_and_date_lift_offs():
+    from scheetah.mdp.state import FootTimers
+
+    dt = 0.005
+    pattern = [0, 0, 1, 1, 0, 1, 1, 1, 0, 0, 0, 0, 0, 0, 1, 1]  # one foot, one substep per record
+    feet = FootTimers.zeros(1, debounce=2)
+    events = []
+    for k, c in enumerate(pattern):
+        rec = torch.zeros(1, 1, 4, dtype=torch.bool)
+        rec[0, 0, 0] = bool(c)
+        feet.update(rec, torch.tensor([k * dt]), dt)
+        events.append((bool(feet.first_contact[0, 0]), bool(feet.first_air[0, 0])))
+    downs = [k for k, (d, _) in enumerate(events) if d]
+    ups = [k for k, (_, u) in enumerate(events) if u]
+    assert downs == [2, 14]  # the one-substep gap at 4 did not end the stance
+    assert ups == [10]  # seen two substeps late ...
+    assert float(feet.liftoff_t[0, 0]) == pytest.approx(8 * dt)  # ... and dated to when it happened
+    assert float(feet.last_contact_time[0, 0]) == pytest.approx(6 * dt)  # stance from 2 to 8
+    assert float(feet.last_air_time[0, 0]) == pytest.approx(6 * dt)  # flight from 8 to 14

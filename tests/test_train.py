@@ -144,7 +144,8 @@ def test_resume_after_sigkill_loses_at_most_one_save_interval(tmp_path):
     key = next(k for k in saved["actor_state_dict"] if k.endswith("count"))
     per_iteration = 16 * 8
     assert (
-        final["actor_state_dict"][key] - saved["actor_state_dict"][key] == (29 - saved["iter"]) * per_iteration
+        final["actor_state_dict"][key] - saved["actor_state_dict"][key]
+        == (29 - saved["iter"]) * per_iteration
     )
     assert final["infos"]["curriculum"]["lin_fraction"] >= saved["infos"]["curriculum"]["lin_fraction"]
 

@@ -87,6 +87,9 @@ class EnvConfig:
     """Base height of a ``fall`` reset, m."""
     fall_orientation: str = "random"
     """``random`` (uniform over all rotations, up to full inversions) or ``ROLL,PITCH`` in degrees."""
+    contact_debounce_steps: int = 2
+    """Foot-contact gaps of up to this many physics steps inside a stance are bridged (the soft
+    contact bounces); 0 takes every reading as it comes."""
     contact_grace_s: float = 0.1
     """Trunk/spine/thigh floor contacts end an episode only after this long since the reset."""
     commands: CommandConfig = field(default_factory=CommandConfig)

@@ -72,7 +72,7 @@ class LocomotionEnv(VecEnv):
         self.curriculum = Curriculum(lin_fraction=start, ang_fraction=start)
         self._score_sums = {"lin": 0.0, "ang": 0.0, "count": 0}
         self.push_timer = torch.zeros(n)
-        self.feet = FootTimers.zeros(n)
+        self.feet = FootTimers.zeros(n, debounce=cfg.contact_debounce_steps)
         self.friction = torch.full((n,), spec.FRICTION)
         self.reward_terms = dict(cfg.rewards)
         self.episode_sums = {name: torch.zeros(n) for name in self.reward_terms}

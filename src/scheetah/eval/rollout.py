@@ -29,7 +29,9 @@ class Trace:
     joint_pos: np.ndarray
     """(T, N, A) joint angles."""
     contact: np.ndarray
-    """(T, N, 4) foot contacts at the end of each step."""
+    """(T * substeps, N, 4) foot contacts on every physics step (5 ms)."""
+    physics_dt: float
+    """Time between rows of ``contact``."""
     fell: np.ndarray
     """(N,) the robot fell at least once (a fall resets it)."""
     qpos: np.ndarray
@@ -64,10 +66,11 @@ def run(policy: Policy, env: LocomotionEnv, seconds: float) -> Trace:
         rows["wz"].append(s.ang_vel_b[:, 2].numpy().copy())
         rows["command"].append(s.command.numpy().copy())
         rows["joint_pos"].append(s.joint_pos.numpy().copy())
-        rows["contact"].append(s.feet.contact.numpy().copy())
+        rows["contact"].append(np.swapaxes(env._last_rec[:, :, env.sim.foot_found] > 0, 0, 1))
         rows["qpos"].append(np.array(env.sim.qpos[0]))
     arrays = {k: np.stack(v) for k, v in rows.items()}
-    return Trace(t=np.arange(1, steps + 1) * env.dt, fell=fell, **arrays)
+    arrays["contact"] = np.concatenate(rows["contact"], axis=0)
+    return Trace(t=np.arange(1, steps + 1) * env.dt, fell=fell, physics_dt=env.physics_dt, **arrays)
 
 
 def to_jsonable(obj):

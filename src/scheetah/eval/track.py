@@ -7,11 +7,13 @@ measured: mean and spread of the forward speed and yaw rate, and how many robots
 from __future__ import annotations
 
 import json
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from scheetah.eval.gait import analyse
 from scheetah.eval.rollout import eval_env, run
 from scheetah.policy import Policy
 
@@ -59,6 +61,11 @@ def evaluate(cfg: TrackConfig) -> dict:
         "falls": int(trace.fell.sum()),
         "fall_rate": float(trace.fell.mean()),
     }
+    c = trace.contact[len(trace.contact) // 2 :]
+    gaits = [analyse(c[:, i], trace.physics_dt) for i in range(c.shape[1])]
+    result["gait"] = Counter(g["gait"] for g in gaits).most_common(1)[0][0]
+    result["gaits"] = dict(Counter(g["gait"] for g in gaits))
+    result["gait_robot0"] = gaits[0]
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(result, indent=2))

@@ -11,7 +11,10 @@ import torch
 class FootTimers:
     """Per-foot contact state and timers over the batch, (N, 4) each, feet in ``spec.LEGS`` order.
 
-    Updated on every physics substep, so touchdown instants are known to 5 ms, not 20 ms.
+    Updated on every physics substep, so touchdown instants are known to 5 ms, not 20 ms. A foot
+    bounces on its soft contact: gaps of up to ``debounce`` substeps inside a stance do not end it
+    (a trained gallop shows 1-2 substep gaps in most stances), and a lift-off is dated to the
+    first substep without contact.
     """
 
     contact: torch.Tensor
@@ -32,14 +35,19 @@ class FootTimers:
     """bool: the foot touched down during the last control step."""
     first_air: torch.Tensor
     """bool: the foot lifted off during the last control step."""
+    gap: torch.Tensor
+    """Substeps since the foot last read as touching the floor."""
+    debounce: int = 0
+    """Gaps of up to this many substeps inside a stance are bridged."""
 
     @classmethod
-    def zeros(cls, n: int) -> FootTimers:
+    def zeros(cls, n: int, debounce: int = 0) -> FootTimers:
         z = torch.zeros(n, 4)
         b = torch.zeros(n, 4, dtype=torch.bool)
         return cls(
-            b, z, z.clone(), z.clone(), z.clone(), -torch.ones(n, 4), -torch.ones(n, 4), b.clone(), b.clone()
-        )
+            b, z, z.clone(), z.clone(), z.clone(), -torch.ones(n, 4), -torch.ones(n, 4), b.clone(), b.clone(),
+            z.clone(), debounce,
+        )  # fmt: skip
 
     def reset(self, ids: torch.Tensor) -> None:
         for name, value in list(vars(self).items()):
@@ -56,17 +64,23 @@ class FootTimers:
         """
         self.first_contact.zero_()
         self.first_air.zero_()
+        late = self.debounce * dt  # a lift-off is seen `debounce` substeps after it happened
         for k in range(contact_substeps.shape[1]):
-            now = contact_substeps[:, k]
+            raw = contact_substeps[:, k]
+            self.gap = torch.where(raw, torch.zeros_like(self.gap), self.gap + 1)
+            now = raw | (self.contact & (self.gap <= self.debounce))
             t = (t0 + k * dt).unsqueeze(1)
             down = now & ~self.contact
             up = ~now & self.contact
             self.air_time += dt * ~now
             self.contact_time += dt * now
+            if self.debounce:
+                self.air_time = torch.where(up, self.air_time + late, self.air_time)
+                self.contact_time = torch.where(up, self.contact_time - late, self.contact_time)
             self.last_air_time = torch.where(down, self.air_time, self.last_air_time)
             self.last_contact_time = torch.where(up, self.contact_time, self.last_contact_time)
             self.touchdown_t = torch.where(down, t.expand_as(now), self.touchdown_t)
-            self.liftoff_t = torch.where(up, t.expand_as(now), self.liftoff_t)
+            self.liftoff_t = torch.where(up, (t - late).expand_as(now), self.liftoff_t)
             self.air_time = self.air_time * ~down
             self.contact_time = self.contact_time * ~up
             self.first_contact |= down
