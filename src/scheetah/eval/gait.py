@@ -10,7 +10,11 @@ Names, from the touchdown phases of the pairs (front pair FL/FR, rear pair RL/RR
 (lateral pairs together), and gallops, where both pairs are split: ``rotary gallop`` when the
 footfalls go round the body (the rear lead and the front lead on opposite sides, e.g.
 LH→RH→RF→LF, the paper's G2) and ``transverse gallop`` when they cross it (same side, e.g.
-LH→RH→LF→RF). Galloping names carry the number of aerial phases per stride (``G1``, ``G2``).
+LH→RH→LF→RF). Gallops carry the kind of their flights (the gallop classification the paper
+cites): a flight that starts when a fore foot leaves the floor is *gathered* (the legs swing
+under the body towards the hind landing), one that starts when a hind foot leaves is *extended*
+(the legs stretch out towards the fore landing). ``G0``: no flight; ``GG``: gathered only;
+``GE``: extended only; ``G2``: both in every stride.
 """
 
 from __future__ import annotations
@@ -75,13 +79,21 @@ def analyse(contact: np.ndarray, dt: float, together: float = 0.06) -> dict:
         phases.append(_circular_mean(np.array(rel) % 1.0) if rel else float("nan"))
     phase = dict(zip(LEGS, phases, strict=True))
     duty = contact.mean(0)
-    # aerial phases: runs of all-feet-off inside whole strides, counted per stride
+    # aerial phases inside whole strides, each typed by the last foot to leave the floor
     first, last = ref[0], ref[-1]
     window = contact[first:last]
     airborne = ~window.any(1)
-    runs = int(np.sum(airborne[1:] & ~airborne[:-1]) + (airborne[0] if len(airborne) else 0))
+    starts = np.flatnonzero(airborne[1:] & ~airborne[:-1]) + 1
     strides = len(ref) - 1
-    aerial = runs / strides if strides else 0.0
+    gathered = extended = 0
+    for a in starts:
+        left = [i for i in range(4) if window[a - 1, i]]
+        if any(LEGS[i][0] == "F" for i in left):
+            gathered += 1
+        else:
+            extended += 1
+    aerial = (gathered + extended) / strides if strides else 0.0
+    per_stride = {"gathered": gathered / strides, "extended": extended / strides}
     front = abs(_circ(phase["FL"] - phase["FR"]))
     rear = abs(_circ(phase["RL"] - phase["RR"]))
     diag = (
@@ -108,7 +120,9 @@ def analyse(contact: np.ndarray, dt: float, together: float = 0.06) -> dict:
         front_lead = "FR" if front_first == "FL" else "FL"
         same_side = rear_lead[1] == front_lead[1]
         kind = "transverse gallop" if same_side else "rotary gallop"
-        name = f"{kind} (G{int(round(aerial))})"
+        g, e = per_stride["gathered"] >= 0.5, per_stride["extended"] >= 0.5
+        suspension = "G2" if g and e else "GG" if g else "GE" if e else "G0"
+        name = f"{kind} ({suspension})"
     order = sorted(LEGS, key=lambda leg: phase[leg] % 1.0)
     return {
         "gait": name,
@@ -119,6 +133,7 @@ def analyse(contact: np.ndarray, dt: float, together: float = 0.06) -> dict:
         "phase": phase,
         "footfall_order": [PAPER_NAMES[leg] for leg in order],
         "aerial_phases_per_stride": aerial,
+        "suspensions_per_stride": per_stride,
         "pair_offsets": {"front": front, "rear": rear},
     }
 
@@ -134,3 +149,35 @@ def synthetic(
         u = (t / period_s - phases[leg]) % 1.0
         out[:, i] = u < duty
     return out
+
+
+def diagram(contact: np.ndarray, dt: float, path, title: str = "") -> None:
+    """The paper's gait diagram: LH, RH, LF, RF rows, stances as bars, flights shaded."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    c = clean(contact)
+    rows = ["RL", "RR", "FL", "FR"]  # LH, RH, LF, RF
+    t = np.arange(len(c)) * dt
+    fig, ax = plt.subplots(figsize=(9, 2.4))
+    air = ~c.any(1)
+    for a, b in _runs(air):
+        ax.axvspan(t[a], t[b - 1] + dt, color="0.85", lw=0)
+    for row, leg in enumerate(rows):
+        for a, b in _runs(c[:, LEGS.index(leg)]):
+            ax.broken_barh([(t[a], (b - a) * dt)], (row - 0.35, 0.7), color="0.15")
+    ax.set_yticks(range(4), [PAPER_NAMES[leg] for leg in rows])
+    ax.set_ylim(-0.6, 3.6)
+    ax.invert_yaxis()
+    ax.set_xlabel("time (s)")
+    ax.set_title(title or "gait diagram (grey: all feet in the air)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    edges = np.flatnonzero(np.diff(np.r_[0, mask.astype(int), 0]))
+    return list(zip(edges[::2], edges[1::2], strict=True))
