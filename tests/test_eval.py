@@ -83,3 +83,34 @@ def test_play_records_a_video_without_a_display(zero_policy, tmp_path, monkeypat
     path = record(PlayConfig(policy=str(zero_policy), seconds=0.4, out=str(tmp_path)), width=160, height=120)
     frames = iio.imread(path, plugin="FFMPEG", index=None)
     assert frames.shape[0] == 20 and frames.shape[1:3] == (120, 160)
+
+
+def test_speed_metrics_on_known_answers():
+    from scheetah.eval.speed import held, top_speeds, window_stats
+
+    steady = np.full((150, 3), 3.0)  # a base moved at exactly 3 m/s for 3 s, three trials
+    mean, std = window_stats(steady)
+    assert mean == pytest.approx([3.0, 3.0, 3.0]) and std == pytest.approx([0.0, 0.0, 0.0])
+    no = np.zeros(3, bool)
+    assert held(mean, std, fell=no, upright_min=np.ones(3)).all()
+    surging = np.tile([2.0, 4.0], 75)[:, None]  # mean 3, std 1 > 15 % of 3
+    m, s = window_stats(surging)
+    assert not held(m, s, fell=no[:1], upright_min=np.ones(1)).any()
+    assert not held(mean, std, fell=np.array([True, False, False]), upright_min=np.ones(3))[0]
+    # per trial: the best held target before its first miss
+    achieved = np.array([[1.0, 1.1], [1.6, 1.4], [2.1, 2.2]])
+    ok = np.array([[True, True], [True, False], [False, True]])
+    assert top_speeds(achieved, ok).tolist() == [1.6, 1.1]
+
+
+def test_speed_on_the_zero_policy_holds_nothing(zero_policy, tmp_path):
+    from scheetah.eval.speed import SpeedConfig, evaluate
+
+    result = evaluate(
+        SpeedConfig(policy=str(zero_policy), trials=2, hold_s=1.0, window_s=0.5, out=str(tmp_path))
+    )
+    assert result["top_speed"] == 0.0 and result["gait"] == "none"
+    assert [t["target"] for t in result["targets"]] == [
+        1.0
+    ]  # the sweep stops at the first target nobody holds
+    assert json.loads((tmp_path / "results.json").read_text())["top_speed"] == 0.0

@@ -173,6 +173,31 @@ def _cmd_eval_track(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_eval_speed(args: argparse.Namespace) -> int:
+    from scheetah.eval.speed import SpeedConfig, evaluate
+    from scheetah.policy import PolicyError
+
+    cfg = config_from_args(SpeedConfig, args)
+    if (
+        cfg.trials < 1
+        or cfg.step <= 0
+        or cfg.accel <= 0
+        or cfg.hold_s <= 0
+        or not 0 < cfg.window_s <= cfg.hold_s
+    ):
+        raise UserError("--trials, --step, --accel and --hold-s must be positive, 0 < --window-s <= --hold-s")
+    try:
+        result = evaluate(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    except PolicyError as exc:
+        raise UserError(str(exc)) from None
+    summary = {
+        k: result.get(k) for k in ("top_speed", "pitch_range", "yaw_range", "roll_range", "gait", "at_target")
+    }
+    print(json.dumps(summary, indent=2))
+    print(f"results: {Path(cfg.out) / 'results.json'}")
+    return 0
+
+
 def _cmd_model_export(args: argparse.Namespace) -> int:
     from scheetah.robot import robot_urdf, scene_mjcf
 
@@ -306,6 +331,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_config_args(track, TrackConfig)
     track.set_defaults(func=_cmd_eval_track)
+
+    from scheetah.eval.speed import SpeedConfig
+
+    speed = esub.add_parser(
+        "speed",
+        help="the top speed a policy holds, its spine ranges and gait there (paper IV-A)",
+        description="From a stand the forward command ramps at --accel to a target and holds --hold-s; "
+        "targets rise by --step until no trial holds one. Held: no fall and speed std under 15 %% of the "
+        "mean over the last --window-s. Top speed: median over trials. Writes results.json, speed.png, "
+        "gait.png.",
+    )
+    add_config_args(speed, SpeedConfig)
+    speed.set_defaults(func=_cmd_eval_speed)
 
     curves = sub.add_parser("curves", help="plot a run's TensorBoard curves (rewards, curriculum) to a PNG")
     curves.add_argument("run_dir", help="a run directory of scheetah train")

@@ -81,6 +81,8 @@ class EnvConfig:
     """Add the layout's noise to the policy observations."""
     reset_mode: str = "stand"
     """``stand``: at home with joint noise; ``fall``: free fall from ``fall_height``."""
+    random_heading: bool = True
+    """Reset robots facing a random direction (else along +x, as the experiments need)."""
     joint_noise: float = 0.1
     """Half-width of the uniform noise on the joint angles at reset, rad."""
     fall_height: float = 2.0

@@ -24,6 +24,10 @@ class Trace:
     """(T, N) forward velocity in the base frame, m/s."""
     wz: np.ndarray
     """(T, N) yaw rate, rad/s."""
+    v_world: np.ndarray
+    """(T, N, 3) base linear velocity in the world frame (robots start facing +x), m/s."""
+    upright: np.ndarray
+    """(T, N) -g_z in the base frame: 1 level, 0 on the side, -1 inverted."""
     command: np.ndarray
     """(T, N, 3) the command the robots received."""
     joint_pos: np.ndarray
@@ -39,7 +43,7 @@ class Trace:
 
 
 def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, wz: float, accel: float,
-             seed: int = 0, threads: int = 0) -> LocomotionEnv:  # fmt: skip
+             seed: int = 0, threads: int = 0, observation_noise: bool = True) -> LocomotionEnv:  # fmt: skip
     """The training env with no randomisation, commands fixed at (vx, vy, wz) and ramped at ``accel``."""
     commands = CommandConfig(
         lin_vel_x=(vx, vx), lin_vel_y=(vy, vy), ang_vel_z=(wz, wz), resample_s=1e9, small_lin=0.0,
@@ -47,7 +51,8 @@ def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, 
     )  # fmt: skip
     cfg = EnvConfig(
         robot=policy.robot, num_envs=robots, threads=threads, seed=seed, episode_length_s=seconds + 1.0,
-        commands=commands, randomization=DomainRandConfig.off(), joint_noise=0.0,
+        commands=commands, randomization=DomainRandConfig.off(), joint_noise=0.0, random_heading=False,
+        observation_noise=observation_noise,
     )  # fmt: skip
     return LocomotionEnv(cfg)
 
@@ -55,7 +60,9 @@ def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, 
 def run(policy: Policy, env: LocomotionEnv, seconds: float) -> Trace:
     steps = int(round(seconds / env.dt))
     obs = env.get_observations()
-    rows: dict[str, list] = {k: [] for k in ("vx", "wz", "command", "joint_pos", "contact", "qpos")}
+    rows: dict[str, list] = {
+        k: [] for k in ("vx", "wz", "v_world", "upright", "command", "joint_pos", "contact", "qpos")
+    }
     fell = np.zeros(env.num_envs, dtype=bool)
     for _ in range(steps):
         actions = torch.from_numpy(policy(obs["policy"].numpy()))
@@ -64,6 +71,8 @@ def run(policy: Policy, env: LocomotionEnv, seconds: float) -> Trace:
         s = env.state
         rows["vx"].append(s.lin_vel_b[:, 0].numpy().copy())
         rows["wz"].append(s.ang_vel_b[:, 2].numpy().copy())
+        rows["v_world"].append(np.array(env.sim.qvel[:, :3]))
+        rows["upright"].append((-s.gravity_b[:, 2]).numpy().copy())
         rows["command"].append(s.command.numpy().copy())
         rows["joint_pos"].append(s.joint_pos.numpy().copy())
         rows["contact"].append(np.swapaxes(env._last_rec[:, :, env.sim.foot_found] > 0, 0, 1))

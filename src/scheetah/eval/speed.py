@@ -1,0 +1,173 @@
+"""``scheetah eval speed``: the top speed a policy holds (paper IV-A).
+
+Protocol: from a stand the forward command ramps at ``accel`` to a target and holds ``hold_s``;
+targets from ``start`` up in ``step`` increments until no trial holds them. Achieved speed = mean
+world-frame forward speed of the base over the last ``window_s``. A target is held by a trial that
+did not fall (no trunk, spine-link or thigh contact, stayed upright) and whose speed's standard
+deviation over the window is under 15 % of its mean. A trial's top speed is its highest held
+achieved speed before its first miss; the top speed is the median over trials (robots with their
+own observation-noise draws). At that target: the spine angle ranges and the gait.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from scheetah.eval.gait import analyse, diagram
+from scheetah.eval.rollout import Trace, eval_env, run
+from scheetah.policy import Policy
+
+SPINE = ("yaw_spine", "pitch_spine", "roll_spine")
+
+
+@dataclass
+class SpeedConfig:
+    """The top-speed experiment."""
+
+    policy: str = "policies/gallop-spine"
+    """Policy folder (policy.onnx + policy.json) or a run directory."""
+    trials: int = 8
+    """Robots per target, each its own trial."""
+    start: float = 1.0
+    """First target speed, m/s."""
+    step: float = 0.5
+    """Target increment, m/s."""
+    max_target: float = 12.0
+    """Highest target tried, m/s."""
+    accel: float = 2.0
+    """Ramp of the forward command, m/s²."""
+    hold_s: float = 6.0
+    """How long each target is held after the ramp."""
+    window_s: float = 3.0
+    """The measured window: the end of the hold."""
+    seed: int = 0
+    """Seed of the observation noise."""
+    out: str = "out/eval/speed"
+    """Folder for results.json and the plots."""
+
+
+def window_stats(v_forward: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and standard deviation over the window (axis 0) of each trial's forward speed."""
+    return v_forward.mean(0), v_forward.std(0)
+
+
+def held(mean: np.ndarray, std: np.ndarray, fell: np.ndarray, upright_min: np.ndarray) -> np.ndarray:
+    """The protocol's 'held': no fall, stayed upright, steady (std under 15 % of a positive mean)."""
+    return ~fell & (upright_min > 0.5) & (mean > 0) & (std < 0.15 * np.abs(mean))
+
+
+def top_speeds(achieved: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    """Per trial: the highest achieved speed among the targets held before its first miss
+    (0 if it held none). ``achieved``, ``ok``: (targets, trials), targets in increasing order."""
+    out = np.zeros(achieved.shape[1])
+    for j in range(achieved.shape[1]):
+        for i in range(achieved.shape[0]):
+            if not ok[i, j]:
+                break
+            out[j] = max(out[j], achieved[i, j])
+    return out
+
+
+def _target_run(policy: Policy, cfg: SpeedConfig, target: float) -> tuple[Trace, dict]:
+    seconds = target / cfg.accel + cfg.hold_s
+    env = eval_env(policy, cfg.trials, seconds, target, 0.0, 0.0, cfg.accel, cfg.seed)
+    trace = run(policy, env, seconds)
+    n = int(round(cfg.window_s / env.dt))
+    v = trace.v_world[-n:, :, 0]  # robots start facing +x
+    mean, std = window_stats(v)
+    ok = held(mean, std, trace.fell, trace.upright[-n:].min(0))
+    return trace, {"target": target, "achieved": mean, "std": std, "held": ok, "window_steps": n}
+
+
+def evaluate(cfg: SpeedConfig, progress=None) -> dict:
+    policy = Policy(Path(cfg.policy))
+    names = policy.joint_order
+    rows, traces = [], []
+    target = cfg.start
+    while target <= cfg.max_target + 1e-9:
+        trace, row = _target_run(policy, cfg, target)
+        rows.append(row)
+        traces.append(trace)
+        if progress:
+            progress(f"target {target:.1f} m/s: held by {int(row['held'].sum())} of {cfg.trials}")
+        if not row["held"].any():
+            break
+        target += cfg.step
+    achieved = np.stack([r["achieved"] for r in rows])
+    ok = np.stack([r["held"] for r in rows])
+    tops = top_speeds(achieved, ok)
+    result: dict = {
+        "policy": str(policy.folder),
+        "robot": policy.robot,
+        "top_speed": float(np.median(tops)),
+        "top_speed_trials": tops.tolist(),
+        "targets": [
+            {
+                "target": r["target"],
+                "achieved_mean": float(r["achieved"].mean()),
+                "held": int(r["held"].sum()),
+            }
+            for r in rows
+        ],
+        "config": asdict(cfg),
+    }
+    # the spine and the gait at the highest target most trials held
+    best = max((i for i, r in enumerate(rows) if r["held"].sum() * 2 >= cfg.trials), default=None)
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    if best is not None:
+        trace, row = traces[best], rows[best]
+        n, who = row["window_steps"], np.flatnonzero(row["held"])
+        joints = trace.joint_pos[-n:][:, who]
+        for joint in SPINE:
+            if joint in names:
+                q = joints[:, :, names.index(joint)]
+                key = joint.split("_")[0] + "_range"
+                result[key] = [float(np.median(q.min(0))), float(np.median(q.max(0)))]
+        result.setdefault("pitch_range", None)  # the rigid twin has no spine
+        substeps = len(trace.contact) // len(trace.t)
+        contact = trace.contact[-n * substeps :]
+        gaits = [analyse(contact[:, j], trace.physics_dt) for j in who]
+        result["gait"] = Counter(g["gait"] for g in gaits).most_common(1)[0][0]
+        result["gait_detail"] = gaits[0]
+        result["at_target"] = row["target"]
+        _plots(trace, row, names, out, policy)
+    else:
+        result.update({"pitch_range": None, "gait": "none", "at_target": None})
+    (out / "results.json").write_text(json.dumps(result, indent=2))
+    return result
+
+
+def _plots(trace: Trace, row: dict, names: tuple[str, ...], out: Path, policy: Policy) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    v = trace.v_world[:, :, 0]
+    axes[0].plot(trace.t, trace.command[:, 0, 0], "k--", lw=1, label="command")
+    axes[0].plot(trace.t, v.mean(1), lw=1.5, label="forward speed, mean of trials")
+    axes[0].fill_between(trace.t, v.min(1), v.max(1), alpha=0.2)
+    axes[0].set_ylabel("m/s")
+    axes[0].legend()
+    axes[0].set_title(f"{policy.task}-{policy.robot}: target {row['target']:.1f} m/s")
+    for joint in SPINE:
+        if joint in names:
+            axes[1].plot(trace.t, trace.joint_pos[:, 0, names.index(joint)], label=joint)
+    axes[1].set_ylabel("rad")
+    axes[1].set_xlabel("time (s)")
+    axes[1].legend()
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "speed.png", dpi=110)
+    plt.close(fig)
+    n = row["window_steps"] * (len(trace.contact) // len(trace.t))
+    window = trace.contact[-n:, 0]
+    diagram(window[: int(1.0 / trace.physics_dt)], trace.physics_dt, out / "gait.png")
