@@ -6,7 +6,9 @@ world-frame forward speed of the base over the last ``window_s``. A target is he
 did not fall (no trunk, spine-link or thigh contact, stayed upright) and whose speed's standard
 deviation over the window is under 15 % of its mean. A trial's top speed is its highest held
 achieved speed before its first miss; the top speed is the median over trials (robots with their
-own observation-noise draws). At that target: the spine angle ranges and the gait.
+own observation-noise draws). At that target: the spine angle ranges and the gait. The sweep also
+stops when two targets in a row raise the mean achieved speed by less than 0.1 m/s (a policy
+that saturates holds every higher target at the same speed).
 """
 
 from __future__ import annotations
@@ -97,6 +99,9 @@ def evaluate(cfg: SpeedConfig, progress=None) -> dict:
             progress(f"target {target:.1f} m/s: held by {int(row['held'].sum())} of {cfg.trials}")
         if not row["held"].any():
             break
+        means = [float(r["achieved"].mean()) for r in rows]
+        if len(means) >= 3 and means[-1] < max(means[:-2]) + 0.1 and means[-2] < max(means[:-2]) + 0.1:
+            break  # two targets in a row gained nothing: the policy's speed has saturated
         target += cfg.step
     achieved = np.stack([r["achieved"] for r in rows])
     ok = np.stack([r["held"] for r in rows])
