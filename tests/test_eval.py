@@ -114,3 +114,26 @@ def test_speed_on_the_zero_policy_holds_nothing(zero_policy, tmp_path):
         1.0
     ]  # the sweep stops at the first target nobody holds
     assert json.loads((tmp_path / "results.json").read_text())["top_speed"] == 0.0
+
+
+def test_righting_verdict_on_known_answers():
+    from scheetah.eval.righting import success
+
+    touched = np.array([False, True, False, False, False])
+    gz = np.array([-1.0, -1.0, -0.85, -0.95, 1.0])  # level; level; tilted 32 deg; tilted 18 deg; inverted
+    feet = np.array([4, 4, 4, 3, 0])
+    assert success(touched, gz, feet).tolist() == [True, False, False, True, False]
+    assert not success(np.array([False]), np.array([-1.0]), np.array([2]))[0]  # two feet are not a stand
+
+
+def test_righting_on_the_zero_policy(zero_policy, tmp_path):
+    """Dropped upside down holding the default pose, it lands on its back: every trial fails. Dropped
+    upright from a low height, it lands on its feet: every trial succeeds (a scripted landing)."""
+    from scheetah.eval.righting import RightingConfig, drop
+
+    cfg = RightingConfig(policy=str(zero_policy), trials=4, seconds=2.0, out=str(tmp_path))
+    back = drop(Policy(zero_policy), cfg, 180.0, 0.0)
+    assert back["success"] == 0.0 and back["trunk_touched"] == 4
+    low = RightingConfig(policy=str(zero_policy), trials=4, seconds=2.0, height=0.45, noise_deg=0.0)
+    upright = drop(Policy(zero_policy), low, 0.0, 0.0)
+    assert upright["success"] == 1.0 and upright["trunk_touched"] == 0

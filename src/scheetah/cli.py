@@ -198,6 +198,22 @@ def _cmd_eval_speed(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_eval_righting(args: argparse.Namespace) -> int:
+    from scheetah.eval.righting import RightingConfig, evaluate
+    from scheetah.policy import PolicyError
+
+    cfg = config_from_args(RightingConfig, args)
+    if cfg.trials < 1 or cfg.seconds <= 0 or cfg.height <= 0:
+        raise UserError("--trials, --seconds and --height must be positive")
+    try:
+        result = evaluate(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    except PolicyError as exc:
+        raise UserError(str(exc)) from None
+    print(json.dumps({k: result[k] for k in ("pitch90", "roll135_pitch45", "roll180")}, indent=2))
+    print(f"results: {Path(cfg.out) / 'results.json'}")
+    return 0
+
+
 def _cmd_model_export(args: argparse.Namespace) -> int:
     from scheetah.robot import robot_urdf, scene_mjcf
 
@@ -344,6 +360,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_config_args(speed, SpeedConfig)
     speed.set_defaults(func=_cmd_eval_speed)
+
+    from scheetah.eval.righting import RightingConfig
+
+    righting = esub.add_parser(
+        "righting",
+        help="aerial self-righting from 2 m: success rate per initial orientation (paper IV-C)",
+        description="Drops from --height with (roll, pitch) = (0, 90), (135, 45), (180, 0) degrees, random "
+        "yaw, noise on roll and pitch, joints at default +- 0.1 rad. Success: upright within 25 degrees on "
+        "three feet after --seconds, no trunk or spine-link contact. Writes results.json and righting.png.",
+    )
+    add_config_args(righting, RightingConfig)
+    righting.set_defaults(func=_cmd_eval_righting)
 
     curves = sub.add_parser("curves", help="plot a run's TensorBoard curves (rewards, curriculum) to a PNG")
     curves.add_argument("run_dir", help="a run directory of scheetah train")

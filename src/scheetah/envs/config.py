@@ -89,6 +89,8 @@ class EnvConfig:
     """Base height of a ``fall`` reset, m."""
     fall_orientation: str = "random"
     """``random`` (uniform over all rotations, up to full inversions) or ``ROLL,PITCH`` in degrees."""
+    fall_orientation_noise_deg: float = 0.0
+    """Uniform noise on a given fall orientation's roll and pitch, degrees."""
     contact_debounce_steps: int = 2
     """Foot-contact gaps of up to this many physics steps inside a stance are bridged (the soft
     contact bounces); 0 takes every reading as it comes."""

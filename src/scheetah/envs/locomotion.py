@@ -310,8 +310,10 @@ class LocomotionEnv(VecEnv):
             if self._fall_rp is None:
                 quat = random_quat(k, g)
             else:
-                roll = torch.full((k,), self._fall_rp[0], dtype=torch.float64)
-                pitch = torch.full((k,), self._fall_rp[1], dtype=torch.float64)
+                noise = math.radians(self.cfg.fall_orientation_noise_deg)
+                jitter = (2 * torch.rand(k, 2, generator=g, dtype=torch.float64) - 1) * noise
+                roll = self._fall_rp[0] + jitter[:, 0]
+                pitch = self._fall_rp[1] + jitter[:, 1]
                 quat = quat_mul(yaw_quat(yaw), euler_quat(roll, pitch, torch.zeros(k, dtype=torch.float64)))
         qpos[:, 3:7] = quat
         noise = (

@@ -1,0 +1,136 @@
+"""``scheetah eval righting``: aerial self-righting from a 2 m drop (paper IV-C).
+
+Protocol: base at 2 m, zero velocity and command; orientation Rz(yaw)·Ry(pitch)·Rx(roll) with
+(roll, pitch) = (0°, 90°), (135°, 45°), (180°, 0°), yaw uniform at random, ±5° on roll and pitch,
+joints at default ± 0.1 rad. Success: 3 s after release the robot stands upright (gravity in the
+base frame within 25° of straight down) on at least three feet, and neither trunk half nor a spine
+link touched the floor at any time.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from scheetah.envs.config import DomainRandConfig, EnvConfig
+from scheetah.envs.locomotion import LocomotionEnv
+from scheetah.mdp.commands import CommandConfig
+from scheetah.policy import Policy
+from scheetah.robot import spec
+
+CASES = {"pitch90": (0.0, 90.0), "roll135_pitch45": (135.0, 45.0), "roll180": (180.0, 0.0)}
+"""The paper's three initial orientations, (roll, pitch) in degrees."""
+TRUNK = [spec.CONTACT_GEOMS.index(g) for g in ("trunk_front", "yaw_link", "pitch_link", "trunk_rear")]
+
+
+@dataclass
+class RightingConfig:
+    """The self-righting experiment."""
+
+    policy: str = "policies/righting-spine"
+    """Policy folder (policy.onnx + policy.json) or a run directory."""
+    trials: int = 100
+    """Drops per orientation."""
+    height: float = 2.0
+    """Base height at release, m."""
+    seconds: float = 3.0
+    """Time from release to the verdict."""
+    noise_deg: float = 5.0
+    """Uniform noise on roll and pitch, degrees."""
+    seed: int = 0
+    """Seed of yaw, noise and observation noise."""
+    out: str = "out/eval/righting"
+    """Folder for results.json and righting.png."""
+
+
+def success(trunk_touched: np.ndarray, gravity_z_end: np.ndarray, feet_down_end: np.ndarray) -> np.ndarray:
+    """The protocol's verdict per trial: never a trunk or spine-link contact, upright within 25°
+    (g_z in the base frame below -cos 25°) and at least three feet on the floor at the end."""
+    return ~trunk_touched & (gravity_z_end < -math.cos(math.radians(25.0))) & (feet_down_end >= 3)
+
+
+def drop(policy: Policy, cfg: RightingConfig, roll: float, pitch: float) -> dict:
+    env_cfg = EnvConfig(
+        robot=policy.robot, num_envs=cfg.trials, seed=cfg.seed, reset_mode="fall", fall_height=cfg.height,
+        fall_orientation=f"{roll},{pitch}", fall_orientation_noise_deg=cfg.noise_deg, joint_noise=0.1,
+        episode_length_s=cfg.seconds + 1.0, contact_grace_s=1e9, randomization=DomainRandConfig.off(),
+        commands=CommandConfig(lin_vel_x=(0.0, 0.0), lin_vel_y=(0.0, 0.0), ang_vel_z=(0.0, 0.0), ramp=False,
+                               standing_fraction=0.0),
+    )  # fmt: skip
+    env = LocomotionEnv(env_cfg)
+    obs = env.get_observations()
+    steps = int(round(cfg.seconds / env.dt))
+    touched = np.zeros(cfg.trials, dtype=bool)
+    roll_trace, rate_trace, spine = [], [], []
+    names = env.joint_names
+    for _ in range(steps):
+        obs, *_ = env.step(torch.from_numpy(policy(obs["policy"].numpy())))
+        s = env.state
+        touched |= s.body_contact[:, TRUNK].any(1).numpy()
+        g = s.gravity_b.numpy()
+        roll_trace.append(np.degrees(np.arctan2(-g[:, 1], -g[:, 2])))
+        rate_trace.append(s.ang_vel_b[:, 0].numpy().copy())
+        spine.append([s.joint_pos[0, names.index(j)].item() for j in names if j.endswith("_spine")])
+    s = env.state
+    ok = success(touched, s.gravity_b[:, 2].numpy(), s.feet.contact.sum(1).numpy())
+    return {
+        "success": float(ok.mean()),
+        "successes": int(ok.sum()),
+        "trunk_touched": int(touched.sum()),
+        "roll_deg": np.array(roll_trace),
+        "roll_rate": np.array(rate_trace),
+        "spine": np.array(spine),
+        "dt": env.dt,
+    }
+
+
+def evaluate(cfg: RightingConfig, progress=None) -> dict:
+    policy = Policy(Path(cfg.policy))
+    result: dict = {"policy": str(policy.folder), "robot": policy.robot, "trials": cfg.trials}
+    traces = {}
+    for name, (roll, pitch) in CASES.items():
+        d = drop(policy, cfg, roll, pitch)
+        traces[name] = d
+        result[name] = d["success"]
+        result[f"{name}_trunk_touched"] = d["trunk_touched"]
+        if progress:
+            progress(f"{name}: {d['successes']} of {cfg.trials} landed on their feet")
+    result["config"] = asdict(cfg)
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.json").write_text(json.dumps(result, indent=2))
+    _plot(traces, out / "righting.png", policy)
+    return result
+
+
+def _plot(traces: dict, path: Path, policy: Policy) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(3, len(traces), figsize=(4 * len(traces), 7), sharex=True, squeeze=False)
+    for col, (name, d) in enumerate(traces.items()):
+        t = np.arange(1, len(d["roll_deg"]) + 1) * d["dt"]
+        axes[0, col].plot(t, d["roll_deg"][:, 0])
+        axes[0, col].set_title(f"{name}: {d['success'] * 100:.0f} % success")
+        axes[0, col].set_ylabel("roll (deg)")
+        axes[1, col].plot(t, d["roll_rate"][:, 0])
+        axes[1, col].set_ylabel("roll rate (rad/s)")
+        if d["spine"].size:
+            for i, label in enumerate(("yaw", "pitch", "roll")):
+                axes[2, col].plot(t, d["spine"][:, i], label=label)
+            axes[2, col].legend(fontsize=7)
+        axes[2, col].set_ylabel("spine (rad)")
+        axes[2, col].set_xlabel("time (s)")
+    for ax in axes.flat:
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"{policy.task}-{policy.robot}, robot 0 of each case")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
