@@ -137,3 +137,12 @@ def test_righting_on_the_zero_policy(zero_policy, tmp_path):
     low = RightingConfig(policy=str(zero_policy), trials=4, seconds=2.0, height=0.45, noise_deg=0.0)
     upright = drop(Policy(zero_policy), low, 0.0, 0.0)
     assert upright["success"] == 1.0 and upright["trunk_touched"] == 0
+
+
+def test_turn_on_the_zero_policy_turns_nothing(zero_policy, tmp_path):
+    from scheetah.eval.turn import TurnConfig, evaluate
+
+    cfg = TurnConfig(policy=str(zero_policy), trials=2, hold_s=1.0, window_s=0.5, out=str(tmp_path))
+    result = evaluate(cfg)
+    assert result["in_place"] == 0.0 and result["moving"] == 0.0
+    assert (tmp_path / "turn.png").exists()

@@ -214,6 +214,28 @@ def _cmd_eval_righting(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_eval_turn(args: argparse.Namespace) -> int:
+    from scheetah.eval.turn import TurnConfig, evaluate
+    from scheetah.policy import PolicyError
+
+    cfg = config_from_args(TurnConfig, args)
+    if (
+        cfg.trials < 1
+        or cfg.step <= 0
+        or cfg.accel <= 0
+        or cfg.hold_s <= 0
+        or not 0 < cfg.window_s <= cfg.hold_s
+    ):
+        raise UserError("--trials, --step, --accel and --hold-s must be positive, 0 < --window-s <= --hold-s")
+    try:
+        result = evaluate(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    except PolicyError as exc:
+        raise UserError(str(exc)) from None
+    print(json.dumps({k: result[k] for k in ("in_place", "moving")}, indent=2))
+    print(f"results: {Path(cfg.out) / 'results.json'}")
+    return 0
+
+
 def _cmd_model_export(args: argparse.Namespace) -> int:
     from scheetah.robot import robot_urdf, scene_mjcf
 
@@ -362,6 +384,16 @@ def build_parser() -> argparse.ArgumentParser:
     speed.set_defaults(func=_cmd_eval_speed)
 
     from scheetah.eval.righting import RightingConfig
+    from scheetah.eval.turn import TurnConfig
+
+    turn = esub.add_parser(
+        "turn",
+        help="the highest yaw rate a policy holds, in place and at 1 m/s (paper IV-B.1)",
+        description="The speed protocol with the yaw-rate command, for v_x = 0 and v_x = --moving-vx: the "
+        "median over trials of the highest held yaw rate. Writes results.json and turn.png.",
+    )
+    add_config_args(turn, TurnConfig)
+    turn.set_defaults(func=_cmd_eval_turn)
 
     righting = esub.add_parser(
         "righting",

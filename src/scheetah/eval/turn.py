@@ -1,0 +1,126 @@
+"""``scheetah eval turn``: the highest yaw rate a policy holds, in place and at 1 m/s (paper IV-B.1).
+
+The speed protocol with the yaw-rate command: from a stand the commands ramp (``accel``) to
+(v_x, 0, ω_target) and hold ``hold_s``; targets rise by ``step`` until no trial holds one. Held: no
+fall, upright, and the yaw rate's standard deviation over the last ``window_s`` under 15 % of its
+mean. A trial's maximum is its highest held yaw rate before its first miss; the result is the
+median over trials, for v_x = 0 (``in_place``) and v_x = ``moving_vx`` (``moving``). Left turns
+(positive ω_z).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from scheetah.eval.rollout import eval_env, run
+from scheetah.eval.speed import SPINE, held, top_speeds, window_stats
+from scheetah.policy import Policy
+
+
+@dataclass
+class TurnConfig:
+    """The turning experiment."""
+
+    policy: str = "policies/turn-spine"
+    """Policy folder (policy.onnx + policy.json) or a run directory."""
+    trials: int = 8
+    """Robots per target, each its own trial."""
+    start: float = 1.0
+    """First yaw-rate target, rad/s."""
+    step: float = 0.5
+    """Target increment, rad/s."""
+    max_target: float = 12.0
+    """Highest target tried, rad/s."""
+    moving_vx: float = 1.0
+    """Forward command of the moving case, m/s."""
+    accel: float = 2.0
+    """Ramp of the commands, m/s² and rad/s²."""
+    hold_s: float = 6.0
+    """How long each target is held after the ramp."""
+    window_s: float = 3.0
+    """The measured window: the end of the hold."""
+    seed: int = 0
+    """Seed of the observation noise."""
+    out: str = "out/eval/turn"
+    """Folder for results.json and turn.png."""
+
+
+def sweep(policy: Policy, cfg: TurnConfig, vx: float, progress=None) -> dict:
+    rows, last = [], None
+    target = cfg.start
+    names = policy.joint_order
+    while target <= cfg.max_target + 1e-9:
+        seconds = max(target, vx) / cfg.accel + cfg.hold_s
+        env = eval_env(policy, cfg.trials, seconds, vx, 0.0, target, cfg.accel, cfg.seed)
+        trace = run(policy, env, seconds)
+        n = int(round(cfg.window_s / env.dt))
+        mean, std = window_stats(trace.wz[-n:])
+        ok = held(mean, std, trace.fell, trace.upright[-n:].min(0))
+        rows.append({"target": target, "achieved": mean, "held": ok})
+        if progress:
+            progress(f"v_x {vx:.1f}, ω {target:.1f} rad/s: held by {int(ok.sum())} of {cfg.trials}")
+        if ok.sum() * 2 >= cfg.trials:
+            spine = {j: [float(np.median(trace.joint_pos[-n:, ok, names.index(j)].min(0))),
+                         float(np.median(trace.joint_pos[-n:, ok, names.index(j)].max(0)))]
+                     for j in SPINE if j in names}  # fmt: skip
+            last = {
+                "target": target,
+                "spine_ranges": spine,
+                "t": trace.t,
+                "wz": trace.wz,
+                "cmd": trace.command,
+            }
+        if not ok.any():
+            break
+        means = [float(r["achieved"].mean()) for r in rows]
+        if len(means) >= 3 and means[-1] < max(means[:-2]) + 0.1 and means[-2] < max(means[:-2]) + 0.1:
+            break  # saturated
+        target += cfg.step
+    tops = top_speeds(np.stack([r["achieved"] for r in rows]), np.stack([r["held"] for r in rows]))
+    return {"max_yaw_rate": float(np.median(tops)), "trials": tops.tolist(), "targets": rows, "last": last}
+
+
+def evaluate(cfg: TurnConfig, progress=None) -> dict:
+    policy = Policy(Path(cfg.policy))
+    cases = {
+        "in_place": sweep(policy, cfg, 0.0, progress),
+        "moving": sweep(policy, cfg, cfg.moving_vx, progress),
+    }
+    result: dict = {"policy": str(policy.folder), "robot": policy.robot}
+    for name, c in cases.items():
+        result[name] = c["max_yaw_rate"]
+        result[f"{name}_trials"] = c["trials"]
+        result[f"{name}_spine_ranges"] = c["last"]["spine_ranges"] if c["last"] else None
+    result["config"] = asdict(cfg)
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.json").write_text(json.dumps(result, indent=2))
+    _plot(cases, out / "turn.png", policy)
+    return result
+
+
+def _plot(cases: dict, path: Path, policy: Policy) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.5), squeeze=False)
+    for ax, (name, c) in zip(axes[0], cases.items(), strict=True):
+        if c["last"]:
+            last = c["last"]
+            ax.plot(last["t"], last["cmd"][:, 0, 2], "k--", lw=1, label="command ω_z")
+            ax.plot(last["t"], last["wz"].mean(1), label="ω_z, mean of trials")
+            ax.legend()
+        ax.set_title(f"{name}: {c['max_yaw_rate']:.2f} rad/s")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("rad/s")
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"{policy.task}-{policy.robot}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
