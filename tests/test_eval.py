@@ -146,3 +146,27 @@ def test_turn_on_the_zero_policy_turns_nothing(zero_policy, tmp_path):
     result = evaluate(cfg)
     assert result["in_place"] == 0.0 and result["moving"] == 0.0
     assert (tmp_path / "turn.png").exists()
+
+
+def test_figure8_path_and_a_five_centimetre_offset():
+    from scheetah.eval.figure8 import path_error, path_points
+
+    path = path_points(spacing=0.005)
+    length = np.linalg.norm(np.diff(path, axis=0), axis=1).sum()
+    assert length == pytest.approx(4 + 4 + 2 * (np.pi + 2 * np.arcsin(1 / np.sqrt(5))), abs=0.02)
+    assert length == pytest.approx(16.14, abs=0.02)  # the paper's "about 16.1 m"
+    assert np.abs(path[0]).max() < 1e-9 and np.abs(path[-1]).max() < 1e-9  # a lap from the crossing
+    assert path[:, 0].max() == pytest.approx(np.sqrt(5) + 1, abs=0.01)  # the far side of the right arc
+    tangent = np.gradient(path, axis=0)
+    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    assert path_error(path + 0.05 * normal) == pytest.approx(0.05, abs=1e-3)
+    assert path_error(path) == pytest.approx(0.0, abs=1e-4)  # chords of the 1 cm polyline
+
+
+def test_figure8_on_the_zero_policy_never_finishes(zero_policy, tmp_path):
+    from scheetah.eval.figure8 import Figure8Config, evaluate
+
+    cfg = Figure8Config(policy=str(zero_policy), speeds="1.0", trials=2, timeout_s=2.0, out=str(tmp_path))
+    result = evaluate(cfg)
+    assert result["1.0"]["completed"] == 0 and result["1.0"]["time"] is None

@@ -236,6 +236,26 @@ def _cmd_eval_turn(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_eval_figure8(args: argparse.Namespace) -> int:
+    from scheetah.eval.figure8 import Figure8Config, evaluate
+    from scheetah.policy import PolicyError
+
+    cfg = config_from_args(Figure8Config, args)
+    try:
+        speeds = [float(v) for v in cfg.speeds.split(",")]
+    except ValueError:
+        raise UserError(f"--speeds must be comma-separated numbers, got {cfg.speeds!r}") from None
+    if not speeds or min(speeds) <= 0 or cfg.trials < 1 or cfg.gain <= 0 or cfg.timeout_s <= 0:
+        raise UserError("--speeds, --trials, --gain and --timeout-s must be positive")
+    try:
+        result = evaluate(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    except PolicyError as exc:
+        raise UserError(str(exc)) from None
+    print(json.dumps({k: v for k, v in result.items() if k not in ("config", "policy")}, indent=2))
+    print(f"results: {Path(cfg.out) / 'results.json'}")
+    return 0
+
+
 def _cmd_model_export(args: argparse.Namespace) -> int:
     from scheetah.robot import robot_urdf, scene_mjcf
 
@@ -383,8 +403,19 @@ def build_parser() -> argparse.ArgumentParser:
     add_config_args(speed, SpeedConfig)
     speed.set_defaults(func=_cmd_eval_speed)
 
+    from scheetah.eval.figure8 import Figure8Config
     from scheetah.eval.righting import RightingConfig
     from scheetah.eval.turn import TurnConfig
+
+    fig8 = esub.add_parser(
+        "figure8",
+        help="lap time, path error and speed error on the paper's figure-8 (paper IV-B.2)",
+        description="The figure-8 of two R = 1 m arcs joined by two crossing 4 m straights; constant v_x, "
+        "a proportional controller (--gain) on the heading error to a --lookahead point gives the yaw-rate "
+        "command. One lap from the crossing per speed. Writes results.json and figure8.png.",
+    )
+    add_config_args(fig8, Figure8Config)
+    fig8.set_defaults(func=_cmd_eval_figure8)
 
     turn = esub.add_parser(
         "turn",

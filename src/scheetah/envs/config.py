@@ -82,7 +82,9 @@ class EnvConfig:
     reset_mode: str = "stand"
     """``stand``: at home with joint noise; ``fall``: free fall from ``fall_height``."""
     random_heading: bool = True
-    """Reset robots facing a random direction (else along +x, as the experiments need)."""
+    """Reset robots facing a random direction (else along ``heading``, as the experiments need)."""
+    heading: float = 0.0
+    """Yaw of a reset when ``random_heading`` is off, rad."""
     joint_noise: float = 0.1
     """Half-width of the uniform noise on the joint angles at reset, rad."""
     fall_height: float = 2.0

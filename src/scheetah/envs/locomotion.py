@@ -301,7 +301,7 @@ class LocomotionEnv(VecEnv):
         qpos = torch.from_numpy(np.array(self.sim.model.key_qpos[self.sim.home])).repeat(k, 1)
         yaw = (2 * torch.rand(k, generator=g, dtype=torch.float64) - 1) * math.pi
         if not self.cfg.random_heading:
-            yaw.zero_()
+            yaw.fill_(self.cfg.heading)
         if self.cfg.reset_mode == "stand":
             qpos[:, 2] = spec.HOME_HEIGHT
             quat = yaw_quat(yaw)

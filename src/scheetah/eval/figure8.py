@@ -1,0 +1,216 @@
+"""``scheetah eval figure8``: path tracking on the paper's figure-8 (paper IV-B.2).
+
+The path: two circular arcs of radius 1 m joined by two straight 4 m segments that cross at the
+origin (internal tangents, circle centres at (±√5, 0), about 16.14 m a lap). The robot starts at
+the crossing facing along the first straight, gets a constant v_x command, and a proportional
+controller turns the heading error towards a look-ahead point on the path into the ω_z command:
+ω_z = clip(gain · error, ±max_yaw_rate). One lap from the crossing; reported: the lap time, the
+average distance from the path and the average |horizontal speed − v_x|.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from scheetah.eval.rollout import eval_env
+from scheetah.mdp.math import quat_rotate
+from scheetah.policy import Policy
+
+RADIUS, STRAIGHT = 1.0, 4.0
+
+
+def path_points(spacing: float = 0.01) -> np.ndarray:
+    """The figure-8 as a dense polyline, (M, 2), starting and ending at the crossing."""
+    d = math.sqrt((STRAIGHT / 2) ** 2 + RADIUS**2)  # centre distance from the crossing: √5
+    theta = math.asin(RADIUS / d)
+    u = np.array([math.cos(theta), math.sin(theta)])
+
+    def line(a, b):
+        n = max(2, int(np.linalg.norm(b - a) / spacing))
+        return a + (b - a) * np.linspace(0, 1, n, endpoint=False)[:, None]
+
+    def arc(center, start_angle, sweep):
+        n = max(2, int(abs(sweep) * RADIUS / spacing))
+        a = start_angle + sweep * np.linspace(0, 1, n, endpoint=False)
+        return center + RADIUS * np.stack([np.cos(a), np.sin(a)], axis=1)
+
+    t1 = (STRAIGHT / 2) * u  # on the right circle, top
+    t2 = np.array([t1[0], -t1[1]])  # right circle, bottom
+    t3 = np.array([-t1[0], t1[1]])  # left circle, top
+    t4 = -t1  # left circle, bottom
+    c1, c2 = np.array([d, 0.0]), np.array([-d, 0.0])
+    a1 = math.atan2(*(t1 - c1)[::-1])
+    sweep = 2 * math.pi - 2 * (math.pi / 2 - theta)  # the far side of each circle
+    parts = [
+        line(np.zeros(2), t1),
+        arc(c1, a1, -sweep),  # clockwise round the right circle
+        line(t2, t3),
+        arc(c2, math.pi - a1, sweep),  # counter-clockwise round the left circle
+        line(t4, np.zeros(2)),
+        np.zeros((1, 2)),
+    ]
+    return np.concatenate(parts)
+
+
+def start_heading() -> float:
+    return math.asin(RADIUS / math.sqrt((STRAIGHT / 2) ** 2 + RADIUS**2))
+
+
+class Tracker:
+    """Progress along the path, searched near the last progress so that the crossing, where the
+    two straights meet, never makes the nearest point jump to the other straight."""
+
+    def __init__(self, path: np.ndarray, n: int, window: float = 0.5):
+        self.path = path
+        self.seg = np.diff(path, axis=0)
+        self.length = np.r_[0.0, np.cumsum(np.linalg.norm(self.seg, axis=1))]
+        self.index = np.zeros(n, dtype=int)
+        self.span = int(window / max(1e-9, self.length[-1] / len(self.seg)))
+
+    def update(self, xy: np.ndarray) -> np.ndarray:
+        """Advance each robot's progress; return its distance from the path, (n,)."""
+        dist = np.empty(len(xy))
+        for i, p in enumerate(xy):
+            lo = self.index[i]
+            hi = min(len(self.seg), lo + self.span)
+            a, ab = self.path[lo:hi], self.seg[lo:hi]
+            t = np.clip(((p - a) * ab).sum(1) / np.maximum((ab * ab).sum(1), 1e-12), 0.0, 1.0)
+            d = np.linalg.norm(a + t[:, None] * ab - p, axis=1)
+            k = int(np.argmin(d))
+            self.index[i] = lo + k
+            dist[i] = d[k]
+        return dist
+
+    def progress(self) -> np.ndarray:
+        return self.length[self.index]
+
+    def lookahead(self, distance: float) -> np.ndarray:
+        target = self.progress() + distance
+        idx = np.minimum(np.searchsorted(self.length, target), len(self.path) - 1)
+        return self.path[idx]
+
+
+def path_error(xy: np.ndarray) -> float:
+    """Average distance from the path of a trajectory (T, 2) that follows it once from the crossing."""
+    tracker = Tracker(path_points(), 1)
+    return float(np.mean([tracker.update(p[None])[0] for p in xy]))
+
+
+@dataclass
+class Figure8Config:
+    """The figure-8 experiment."""
+
+    policy: str = "policies/turn-spine"
+    """Policy folder (policy.onnx + policy.json) or a run directory."""
+    speeds: str = "1.0,1.5,2.0,2.5"
+    """Forward commands, m/s, comma-separated."""
+    gain: float = 3.0
+    """Proportional gain from heading error (rad) to yaw-rate command (rad/s)."""
+    lookahead: float = 0.5
+    """Distance along the path of the point the heading aims at, m."""
+    max_yaw_rate: float = 8.0
+    """Clip of the yaw-rate command, rad/s."""
+    trials: int = 4
+    """Robots per speed."""
+    timeout_s: float = 40.0
+    """A lap not finished by then is a failure."""
+    seed: int = 0
+    """Seed of the observation noise."""
+    out: str = "out/eval/figure8"
+    """Folder for results.json and figure8.png."""
+
+
+def lap(policy: Policy, cfg: Figure8Config, vx: float) -> dict:
+    heading = start_heading()
+    env = eval_env(policy, cfg.trials, cfg.timeout_s, vx, 0.0, 0.0, accel=2.0, seed=cfg.seed)
+    env.cfg.heading, env.cfg.random_heading = heading, False
+    env.cfg.commands.yaw_accel = (50.0, 50.0)  # the controller's command takes effect at once
+    env.reset()
+    path = path_points()
+    tracker = Tracker(path, cfg.trials)
+    obs = env.get_observations()
+    done = np.zeros(cfg.trials, dtype=bool)
+    failed = np.zeros(cfg.trials, dtype=bool)
+    times = np.full(cfg.trials, np.nan)
+    errors, speed_err, xy_log = [[] for _ in range(cfg.trials)], [[] for _ in range(cfg.trials)], []
+    total = tracker.length[-1]
+    steps = int(cfg.timeout_s / env.dt)
+    for k in range(steps):
+        s = env.state
+        xy = s.base_pos[:, :2].numpy().astype(np.float64)
+        dist = tracker.update(xy)
+        forward = quat_rotate(s.base_quat, torch.tensor([[1.0, 0.0, 0.0]]).expand(cfg.trials, 3)).numpy()
+        yaw = np.arctan2(forward[:, 1], forward[:, 0])
+        aim = tracker.lookahead(cfg.lookahead) - xy
+        error = (np.arctan2(aim[:, 1], aim[:, 0]) - yaw + np.pi) % (2 * np.pi) - np.pi
+        wz = np.clip(cfg.gain * error, -cfg.max_yaw_rate, cfg.max_yaw_rate)
+        env.command_target[:, 2] = torch.from_numpy(wz).float()
+        speed = np.linalg.norm(np.array(env.sim.qvel[:, :2]), axis=1)
+        for i in np.flatnonzero(~done):
+            errors[i].append(dist[i])
+            speed_err[i].append(abs(speed[i] - vx))
+        xy_log.append(xy.copy())
+        finished = ~done & (tracker.progress() >= total - 0.05)
+        times[finished] = (k + 1) * env.dt
+        done |= finished
+        if done.all():
+            break
+        obs, _, dones, extras = env.step(torch.from_numpy(policy(obs["policy"].numpy())))
+        fell = (dones & ~extras["time_outs"]).numpy() & ~done
+        failed |= fell
+        done |= fell
+    ok = ~failed & np.isfinite(times)
+    return {
+        "time": float(np.median(times[ok])) if ok.any() else None,
+        "path_error": float(np.mean([np.mean(errors[i]) for i in np.flatnonzero(ok)])) if ok.any() else None,
+        "velocity_error": float(np.mean([np.mean(speed_err[i]) for i in np.flatnonzero(ok)]))
+        if ok.any()
+        else None,
+        "completed": int(ok.sum()),
+        "trials": cfg.trials,
+        "xy": np.array(xy_log)[:, 0],
+    }
+
+
+def evaluate(cfg: Figure8Config, progress=None) -> dict:
+    policy = Policy(Path(cfg.policy))
+    result: dict = {"policy": str(policy.folder), "robot": policy.robot}
+    laps = {}
+    for vx in (float(v) for v in cfg.speeds.split(",")):
+        r = lap(policy, cfg, vx)
+        laps[f"{vx:.1f}"] = r
+        result[f"{vx:.1f}"] = {k: v for k, v in r.items() if k != "xy"}
+        if progress:
+            progress(f"v_x {vx:.1f}: {r['completed']} of {cfg.trials} laps, time {r['time']}")
+    result["config"] = asdict(cfg)
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.json").write_text(json.dumps(result, indent=2))
+    _plot(laps, out / "figure8.png", policy)
+    return result
+
+
+def _plot(laps: dict, path: Path, policy: Policy) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ref = path_points()
+    fig, ax = plt.subplots(figsize=(9, 4))
+    ax.plot(ref[:, 0], ref[:, 1], "k--", lw=1, label="path")
+    for vx, r in laps.items():
+        ax.plot(r["xy"][:, 0], r["xy"][:, 1], lw=1.2, label=f"v_x {vx} m/s")
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"figure-8, {policy.task}-{policy.robot} (robot 0)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
