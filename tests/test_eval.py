@@ -170,3 +170,16 @@ def test_figure8_on_the_zero_policy_never_finishes(zero_policy, tmp_path):
     cfg = Figure8Config(policy=str(zero_policy), speeds="1.0", trials=2, timeout_s=2.0, out=str(tmp_path))
     result = evaluate(cfg)
     assert result["1.0"]["completed"] == 0 and result["1.0"]["time"] is None
+
+
+def test_eval_all_writes_the_report(zero_policy, tmp_path):
+    from scheetah.eval.report import AllConfig, run_all
+
+    shutil.copytree(zero_policy, tmp_path / "policies" / "gallop-spine")
+    cfg = AllConfig(
+        policies=str(tmp_path / "policies"), out=str(tmp_path / "out"), trials=2, experiments="speed"
+    )
+    report = run_all(cfg, progress=lambda msg: None).read_text()
+    assert "| spine | 0.00 | 6.0 | 6.9 | none |" in report
+    assert "| rigid | — | 4.8 | 6.0 | no policy |" in report
+    assert json.loads((tmp_path / "out" / "speed-spine" / "results.json").read_text())["top_speed"] == 0.0

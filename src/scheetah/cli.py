@@ -256,6 +256,21 @@ def _cmd_eval_figure8(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_eval_all(args: argparse.Namespace) -> int:
+    from scheetah.eval.report import AllConfig, run_all
+    from scheetah.policy import PolicyError
+
+    cfg = config_from_args(AllConfig, args)
+    if cfg.trials < 0:
+        raise UserError("--trials must be 0 (each experiment's default) or positive")
+    try:
+        path = run_all(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    except PolicyError as exc:
+        raise UserError(str(exc)) from None
+    print(f"report: {path}")
+    return 0
+
+
 def _cmd_model_export(args: argparse.Namespace) -> int:
     from scheetah.robot import robot_urdf, scene_mjcf
 
@@ -404,6 +419,17 @@ def build_parser() -> argparse.ArgumentParser:
     speed.set_defaults(func=_cmd_eval_speed)
 
     from scheetah.eval.figure8 import Figure8Config
+    from scheetah.eval.report import AllConfig
+
+    every = esub.add_parser(
+        "all",
+        help="every experiment on the shipped policies/<task>-<robot>/ folders, and report.md",
+        description="Runs speed (gallop policies), turn and figure8 (turn policies) and righting (righting "
+        "policies) for spine and rigid, writes OUT/<experiment>-<robot>/results.json with plots, and "
+        "OUT/report.md comparing them with the paper's MuJoCo and Isaac numbers.",
+    )
+    add_config_args(every, AllConfig)
+    every.set_defaults(func=_cmd_eval_all)
     from scheetah.eval.righting import RightingConfig
     from scheetah.eval.turn import TurnConfig
 

@@ -1,0 +1,212 @@
+"""``scheetah eval all``: every experiment on the shipped policies, and ``report.md``.
+
+The policy of each experiment: top speed with ``gallop``, turning and the figure-8 with ``turn``,
+self-righting with ``righting``; for each robot ``policies/<task>-<robot>/``. A missing policy is
+reported as such, not guessed.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+PAPER = {
+    "speed": {"spine": {"isaac": 6.9, "mujoco": 6.0}, "rigid": {"isaac": 6.0, "mujoco": 4.8}},
+    "turn": {
+        "spine": {"in_place": {"isaac": 7.2, "mujoco": 5.3}, "moving": {"isaac": 7.8, "mujoco": 6.6}},
+        "rigid": {"in_place": {"isaac": 6.2, "mujoco": 3.3}, "moving": {"isaac": 6.35, "mujoco": 3.6}},
+    },
+    "figure8": {  # MuJoCo only: (time s, path error m, velocity error m/s)
+        "spine": {
+            "1.0": (14.695, 0.036, 0.118),
+            "1.5": (10.535, 0.035, 0.113),
+            "2.0": (8.510, 0.034, 0.139),
+            "2.5": (7.565, 0.046, 0.393),
+        },
+        "rigid": {
+            "1.0": (16.995, 0.039, 0.118),
+            "1.5": (11.655, 0.037, 0.187),
+            "2.0": (9.220, 0.044, 0.251),
+            "2.5": (8.000, 0.059, 0.457),
+        },
+    },
+    "righting": {  # success fractions
+        "spine": {
+            "pitch90": {"isaac": 0.98, "mujoco": 0.96},
+            "roll135_pitch45": {"isaac": 0.98, "mujoco": 0.90},
+            "roll180": {"isaac": 0.98, "mujoco": 0.88},
+        },
+        "rigid": {
+            "pitch90": {"isaac": 0.60, "mujoco": 0.05},
+            "roll135_pitch45": {"isaac": 0.25, "mujoco": 0.28},
+            "roll180": {"isaac": 0.01, "mujoco": 0.01},
+        },
+    },
+}
+"""The paper's numbers (shared/reference/experiments.md); Isaac ">98 %" and "<1 %" as 0.98, 0.01."""
+
+TASK_OF = {"speed": "gallop", "turn": "turn", "figure8": "turn", "righting": "righting"}
+PLOTS = {
+    "speed": ["speed.png", "gait.png"],
+    "turn": ["turn.png"],
+    "figure8": ["figure8.png"],
+    "righting": ["righting.png"],
+}
+
+
+@dataclass
+class AllConfig:
+    """Every experiment on every shipped policy."""
+
+    policies: str = "policies"
+    """Folder holding <task>-<robot>/ policy folders."""
+    out: str = "out/eval"
+    """Folder for <experiment>-<robot>/results.json, the plots and report.md."""
+    trials: int = 0
+    """Trials per experiment; 0 uses each experiment's quick default (speed/turn 8, figure-8 2,
+    righting 100)."""
+    experiments: str = "speed,turn,figure8,righting"
+    """Which experiments, comma-separated."""
+
+
+def run_all(cfg: AllConfig, progress=print) -> Path:
+    from scheetah.eval import figure8, righting, speed, turn
+
+    makers = {
+        "speed": (speed.SpeedConfig, speed.evaluate, 8),
+        "turn": (turn.TurnConfig, turn.evaluate, 8),
+        "figure8": (figure8.Figure8Config, figure8.evaluate, 2),
+        "righting": (righting.RightingConfig, righting.evaluate, 100),
+    }
+    out = Path(cfg.out)
+    results: dict = {}
+    for experiment in [e.strip() for e in cfg.experiments.split(",") if e.strip()]:
+        if experiment not in makers:
+            raise ValueError(f"unknown experiment {experiment!r}: choose from {', '.join(makers)}")
+        config_cls, evaluate, trials = makers[experiment]
+        for robot in ("spine", "rigid"):
+            folder = Path(cfg.policies) / f"{TASK_OF[experiment]}-{robot}"
+            key = f"{experiment}-{robot}"
+            if not (folder / "policy.onnx").exists():
+                results[key] = None
+                progress(f"{key}: no policy at {folder}")
+                continue
+            progress(f"{key}: {folder}")
+            run_cfg = config_cls(policy=str(folder), trials=cfg.trials or trials, out=str(out / key))
+            results[key] = evaluate(run_cfg, progress=lambda msg, k=key: progress(f"  {k}: {msg}"))
+    path = out / "report.md"
+    out.mkdir(parents=True, exist_ok=True)
+    path.write_text(render(results, out))
+    return path
+
+
+def _num(v, fmt="{:.2f}") -> str:
+    return "—" if v is None else fmt.format(v)
+
+
+def render(results: dict, out: Path) -> str:
+    """report.md: per experiment, spine vs rigid vs the paper's MuJoCo and Isaac numbers, plots inline."""
+    lines = ["# scheetah: the paper's experiments on the shipped policies", ""]
+    lines += ["Measured by `scheetah eval all`; the paper's numbers from its MuJoCo and Isaac Sim runs.", ""]
+    r = results
+    if "speed-spine" in r or "speed-rigid" in r:
+        lines += [
+            "## Top speed (m/s)",
+            "",
+            "| | here | paper, MuJoCo | paper, Isaac | gait here | pitch range here (rad) |",
+            "| --- | --- | --- | --- | --- | --- |",
+        ]
+        for robot in ("spine", "rigid"):
+            x = r.get(f"speed-{robot}")
+            p = PAPER["speed"][robot]
+            pitch = x.get("pitch_range") if x else None
+            pitch_s = f"[{pitch[0]:.2f}, {pitch[1]:.2f}]" if pitch else "—"
+            lines.append(
+                f"| {robot} | {_num(x and x['top_speed'])} | {p['mujoco']} | {p['isaac']} | "
+                f"{x['gait'] if x else 'no policy'} | {pitch_s} |"
+            )
+        lines += [""] + _plots(out, "speed", r)
+    if "turn-spine" in r or "turn-rigid" in r:
+        lines += [
+            "## Turning: highest held yaw rate (rad/s)",
+            "",
+            "| | in place | paper MuJoCo / Isaac | at 1 m/s | paper MuJoCo / Isaac |",
+            "| --- | --- | --- | --- | --- |",
+        ]
+        for robot in ("spine", "rigid"):
+            x = r.get(f"turn-{robot}")
+            p = PAPER["turn"][robot]
+            pi, pm = p["in_place"], p["moving"]
+            lines.append(
+                f"| {robot} | {_num(x and x['in_place'])} | {pi['mujoco']} / {pi['isaac']} | "
+                f"{_num(x and x['moving'])} | {pm['mujoco']} / {pm['isaac']} |"
+            )
+        lines += [""] + _plots(out, "turn", r)
+    if "figure8-spine" in r or "figure8-rigid" in r:
+        lines += [
+            "## Figure-8 (time s / path error m / velocity error m/s)",
+            "",
+            "| v_x | spine here | spine paper | rigid here | rigid paper |",
+            "| --- | --- | --- | --- | --- |",
+        ]
+        for vx in ("1.0", "1.5", "2.0", "2.5"):
+            cells = []
+            for robot in ("spine", "rigid"):
+                x = (r.get(f"figure8-{robot}") or {}).get(vx)
+                here = " / ".join(
+                    [
+                        _num(x and x["time"]),
+                        _num(x and x["path_error"], "{:.3f}"),
+                        _num(x and x["velocity_error"], "{:.3f}"),
+                    ]
+                )
+                p = PAPER["figure8"][robot][vx]
+                cells += [here, f"{p[0]} / {p[1]} / {p[2]}"]
+            lines.append(f"| {vx} | " + " | ".join(cells) + " |")
+        lines += [""] + _plots(out, "figure8", r)
+    if "righting-spine" in r or "righting-rigid" in r:
+        lines += [
+            "## Aerial self-righting from 2 m (success)",
+            "",
+            "| orientation | spine here | spine paper MuJoCo / Isaac | rigid here "
+            "| rigid paper MuJoCo / Isaac |",
+            "| --- | --- | --- | --- | --- |",
+        ]
+        for case, label in (
+            ("pitch90", "pitch 90°"),
+            ("roll135_pitch45", "roll 135°, pitch 45°"),
+            ("roll180", "roll 180°"),
+        ):
+            cells = []
+            for robot in ("spine", "rigid"):
+                x = r.get(f"righting-{robot}")
+                p = PAPER["righting"][robot][case]
+                cells += [_num(x and x[case], "{:.0%}"), f"{p['mujoco']:.0%} / {p['isaac']:.0%}"]
+            lines.append(f"| {label} | " + " | ".join(cells) + " |")
+        lines += [""] + _plots(out, "righting", r)
+    lines += ["## Raw results", ""]
+    for key, x in r.items():
+        lines.append(f"- `{key}`: " + (f"[results.json]({key}/results.json)" if x else "no policy shipped"))
+    return "\n".join(lines) + "\n"
+
+
+def _plots(out: Path, experiment: str, results: dict) -> list[str]:
+    lines = []
+    for robot in ("spine", "rigid"):
+        key = f"{experiment}-{robot}"
+        if results.get(key):
+            for name in PLOTS[experiment]:
+                if (out / key / name).exists():
+                    lines.append(f"![{key} {name}]({key}/{name})")
+    return lines + [""] if lines else []
+
+
+def load_results(out: Path) -> dict:
+    """Results already written under ``out`` (for re-rendering the report)."""
+    found = {}
+    for d in sorted(out.iterdir()):
+        f = d / "results.json"
+        if f.is_file():
+            found[d.name] = json.loads(f.read_text())
+    return found
