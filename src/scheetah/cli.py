@@ -415,7 +415,7 @@ def build_parser() -> argparse.ArgumentParser:
         "mean over the last --window-s. Top speed: median over trials. Writes results.json, speed.png, "
         "gait.png.",
     )
-    add_config_args(speed, SpeedConfig)
+    add_config_args(speed, SpeedConfig, choices={"engine": ("mujoco", "bullet")})
     speed.set_defaults(func=_cmd_eval_speed)
 
     from scheetah.eval.figure8 import Figure8Config
@@ -449,7 +449,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="The speed protocol with the yaw-rate command, for v_x = 0 and v_x = --moving-vx: the "
         "median over trials of the highest held yaw rate. Writes results.json and turn.png.",
     )
-    add_config_args(turn, TurnConfig)
+    add_config_args(turn, TurnConfig, choices={"engine": ("mujoco", "bullet")})
     turn.set_defaults(func=_cmd_eval_turn)
 
     righting = esub.add_parser(
@@ -459,7 +459,7 @@ def build_parser() -> argparse.ArgumentParser:
         "yaw, noise on roll and pitch, joints at default +- 0.1 rad. Success: upright within 25 degrees on "
         "three feet after --seconds, no trunk or spine-link contact. Writes results.json and righting.png.",
     )
-    add_config_args(righting, RightingConfig)
+    add_config_args(righting, RightingConfig, choices={"engine": ("mujoco", "bullet")})
     righting.set_defaults(func=_cmd_eval_righting)
 
     curves = sub.add_parser("curves", help="plot a run's TensorBoard curves (rewards, curriculum) to a PNG")

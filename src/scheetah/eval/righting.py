@@ -44,6 +44,8 @@ class RightingConfig:
     """Uniform noise on roll and pitch, degrees."""
     seed: int = 0
     """Seed of yaw, noise and observation noise."""
+    engine: str = "mujoco"
+    """Physics engine: mujoco (the training engine) or bullet (PyBullet on the URDF)."""
     out: str = "out/eval/righting"
     """Folder for results.json and righting.png."""
 
@@ -91,10 +93,22 @@ def drop(policy: Policy, cfg: RightingConfig, roll: float, pitch: float) -> dict
 
 def evaluate(cfg: RightingConfig, progress=None) -> dict:
     policy = Policy(Path(cfg.policy))
-    result: dict = {"policy": str(policy.folder), "robot": policy.robot, "trials": cfg.trials}
+    result: dict = {
+        "policy": str(policy.folder),
+        "robot": policy.robot,
+        "trials": cfg.trials,
+        "engine": cfg.engine,
+    }
     traces = {}
     for name, (roll, pitch) in CASES.items():
-        d = drop(policy, cfg, roll, pitch)
+        if cfg.engine == "bullet":
+            from scheetah.eval import bullet
+
+            d = bullet.drop(policy, cfg.trials, cfg.seconds, cfg.height, roll, pitch, cfg.noise_deg, cfg.seed)
+        elif cfg.engine == "mujoco":
+            d = drop(policy, cfg, roll, pitch)
+        else:
+            raise ValueError(f"unknown engine {cfg.engine!r}: choose mujoco or bullet")
         traces[name] = d
         result[name] = d["success"]
         result[f"{name}_trunk_touched"] = d["trunk_touched"]
@@ -104,7 +118,8 @@ def evaluate(cfg: RightingConfig, progress=None) -> dict:
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(result, indent=2))
-    _plot(traces, out / "righting.png", policy)
+    if cfg.engine == "mujoco":
+        _plot(traces, out / "righting.png", policy)
     return result
 
 

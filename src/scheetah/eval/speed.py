@@ -49,6 +49,8 @@ class SpeedConfig:
     """The measured window: the end of the hold."""
     seed: int = 0
     """Seed of the observation noise."""
+    engine: str = "mujoco"
+    """Physics engine: mujoco (the training engine) or bullet (PyBullet on the URDF)."""
     out: str = "out/eval/speed"
     """Folder for results.json and the plots."""
 
@@ -75,11 +77,22 @@ def top_speeds(achieved: np.ndarray, ok: np.ndarray) -> np.ndarray:
     return out
 
 
+def rollout(policy: Policy, engine: str, trials: int, seconds: float, vx: float, vy: float, wz: float,
+            accel: float, seed: int) -> Trace:  # fmt: skip
+    """Trials under a ramped command in the chosen engine."""
+    if engine == "bullet":
+        from scheetah.eval import bullet
+
+        return bullet.run(policy, trials, seconds, vx, vy, wz, accel, seed)
+    if engine != "mujoco":
+        raise ValueError(f"unknown engine {engine!r}: choose mujoco or bullet")
+    return run(policy, eval_env(policy, trials, seconds, vx, vy, wz, accel, seed), seconds)
+
+
 def _target_run(policy: Policy, cfg: SpeedConfig, target: float) -> tuple[Trace, dict]:
     seconds = target / cfg.accel + cfg.hold_s
-    env = eval_env(policy, cfg.trials, seconds, target, 0.0, 0.0, cfg.accel, cfg.seed)
-    trace = run(policy, env, seconds)
-    n = int(round(cfg.window_s / env.dt))
+    trace = rollout(policy, cfg.engine, cfg.trials, seconds, target, 0.0, 0.0, cfg.accel, cfg.seed)
+    n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
     v = trace.v_world[-n:, :, 0]  # robots start facing +x
     mean, std = window_stats(v)
     ok = held(mean, std, trace.fell, trace.upright[-n:].min(0))
@@ -109,6 +122,7 @@ def evaluate(cfg: SpeedConfig, progress=None) -> dict:
     result: dict = {
         "policy": str(policy.folder),
         "robot": policy.robot,
+        "engine": cfg.engine,
         "top_speed": float(np.median(tops)),
         "top_speed_trials": tops.tolist(),
         "targets": [

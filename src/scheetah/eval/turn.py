@@ -16,8 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from scheetah.eval.rollout import eval_env, run
-from scheetah.eval.speed import SPINE, held, top_speeds, window_stats
+from scheetah.eval.speed import SPINE, held, rollout, top_speeds, window_stats
 from scheetah.policy import Policy
 
 
@@ -45,6 +44,8 @@ class TurnConfig:
     """The measured window: the end of the hold."""
     seed: int = 0
     """Seed of the observation noise."""
+    engine: str = "mujoco"
+    """Physics engine: mujoco (the training engine) or bullet (PyBullet on the URDF)."""
     out: str = "out/eval/turn"
     """Folder for results.json and turn.png."""
 
@@ -55,9 +56,8 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, progress=None) -> dict:
     names = policy.joint_order
     while target <= cfg.max_target + 1e-9:
         seconds = max(target, vx) / cfg.accel + cfg.hold_s
-        env = eval_env(policy, cfg.trials, seconds, vx, 0.0, target, cfg.accel, cfg.seed)
-        trace = run(policy, env, seconds)
-        n = int(round(cfg.window_s / env.dt))
+        trace = rollout(policy, cfg.engine, cfg.trials, seconds, vx, 0.0, target, cfg.accel, cfg.seed)
+        n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
         mean, std = window_stats(trace.wz[-n:])
         ok = held(mean, std, trace.fell, trace.upright[-n:].min(0))
         rows.append({"target": target, "achieved": mean, "held": ok})
@@ -90,7 +90,7 @@ def evaluate(cfg: TurnConfig, progress=None) -> dict:
         "in_place": sweep(policy, cfg, 0.0, progress),
         "moving": sweep(policy, cfg, cfg.moving_vx, progress),
     }
-    result: dict = {"policy": str(policy.folder), "robot": policy.robot}
+    result: dict = {"policy": str(policy.folder), "robot": policy.robot, "engine": cfg.engine}
     for name, c in cases.items():
         result[name] = c["max_yaw_rate"]
         result[f"{name}_trials"] = c["trials"]

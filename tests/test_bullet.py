@@ -1,0 +1,51 @@
+"""The second engine: PyBullet on the URDF with the exported policy's motor model."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pybullet")
+
+from scheetah.policy import Policy  # noqa: E402
+from tests.test_eval import exported, zero_policy  # noqa: E402, F401  (the fixtures)
+
+
+def test_bullet_motor_follows_the_torque_speed_line(zero_policy):  # noqa: F811
+    from scheetah.eval.bullet import BulletRobot
+
+    robot = BulletRobot(Policy(zero_policy))
+    robot.reset(height=1.5)
+    i = robot.names.index("FL_calf")
+    q, _ = robot.joints()
+    target = q.copy()
+    target[i] += 1.0
+    for speed, expected in ((0.0, 33.5), (10.5, 16.75), (21.0, 0.0), (-10.5, 33.5)):
+        robot.p.resetJointState(robot.body, robot.idx[i], q[i], speed, physicsClientId=robot.client)
+        assert robot.torques(target)[i] == pytest.approx(expected, abs=0.05), speed
+    robot.close()
+
+
+def test_bullet_robot_stands_on_the_zero_policy(zero_policy):  # noqa: F811
+    from scheetah.eval.bullet import run
+
+    trace = run(Policy(zero_policy), trials=1, seconds=2.0, vx=0.0, vy=0.0, wz=0.0, accel=2.0)
+    assert not trace.fell.any()
+    assert abs(trace.vx[-50:].mean()) < 0.1 and trace.upright.min() > 0.95  # it sways, goes nowhere
+    assert trace.contact[-20:].all()  # four feet down
+
+
+def test_speed_eval_runs_in_bullet(zero_policy, tmp_path):  # noqa: F811
+    from scheetah.eval.speed import SpeedConfig, evaluate
+
+    cfg = SpeedConfig(
+        policy=str(zero_policy), trials=1, hold_s=1.0, window_s=0.5, engine="bullet", out=str(tmp_path)
+    )
+    result = evaluate(cfg)
+    assert result["engine"] == "bullet" and result["top_speed"] == 0.0
+    assert json.loads((tmp_path / "results.json").read_text())["engine"] == "bullet"
+    shutil.rmtree(tmp_path)
+    np.testing.assert_equal(result["targets"][0]["target"], 1.0)
