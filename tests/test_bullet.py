@@ -49,3 +49,13 @@ def test_speed_eval_runs_in_bullet(zero_policy, tmp_path):  # noqa: F811
     assert json.loads((tmp_path / "results.json").read_text())["engine"] == "bullet"
     shutil.rmtree(tmp_path)
     np.testing.assert_equal(result["targets"][0]["target"], 1.0)
+
+
+def test_report_puts_both_engines_side_by_side(zero_policy, tmp_path):  # noqa: F811
+    from scheetah.eval.report import AllConfig, run_all
+
+    shutil.copytree(zero_policy, tmp_path / "policies" / "gallop-spine")
+    cfg = AllConfig(policies=str(tmp_path / "policies"), out=str(tmp_path / "out"), trials=1,
+                    experiments="speed", engines="mujoco,bullet")  # fmt: skip
+    report = run_all(cfg, progress=lambda msg: None).read_text()
+    assert "## Second engine" in report and "| speed top_speed | spine | 0.00 | 0.00 |" in report

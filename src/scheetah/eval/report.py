@@ -68,6 +68,8 @@ class AllConfig:
     righting 100)."""
     experiments: str = "speed,turn,figure8,righting"
     """Which experiments, comma-separated."""
+    engines: str = "mujoco"
+    """Engines, comma-separated: mujoco, bullet (PyBullet runs speed, turn and righting)."""
 
 
 def run_all(cfg: AllConfig, progress=print) -> Path:
@@ -81,20 +83,30 @@ def run_all(cfg: AllConfig, progress=print) -> Path:
     }
     out = Path(cfg.out)
     results: dict = {}
+    engines = [e.strip() for e in cfg.engines.split(",") if e.strip()]
+    for engine in engines:
+        if engine not in ("mujoco", "bullet"):
+            raise ValueError(f"unknown engine {engine!r}: choose mujoco or bullet")
     for experiment in [e.strip() for e in cfg.experiments.split(",") if e.strip()]:
         if experiment not in makers:
             raise ValueError(f"unknown experiment {experiment!r}: choose from {', '.join(makers)}")
         config_cls, evaluate, trials = makers[experiment]
-        for robot in ("spine", "rigid"):
-            folder = Path(cfg.policies) / f"{TASK_OF[experiment]}-{robot}"
-            key = f"{experiment}-{robot}"
-            if not (folder / "policy.onnx").exists():
-                results[key] = None
-                progress(f"{key}: no policy at {folder}")
-                continue
-            progress(f"{key}: {folder}")
-            run_cfg = config_cls(policy=str(folder), trials=cfg.trials or trials, out=str(out / key))
-            results[key] = evaluate(run_cfg, progress=lambda msg, k=key: progress(f"  {k}: {msg}"))
+        for engine in engines:
+            if engine == "bullet" and experiment == "figure8":
+                continue  # the paper's figure-8 is MuJoCo only
+            for robot in ("spine", "rigid"):
+                folder = Path(cfg.policies) / f"{TASK_OF[experiment]}-{robot}"
+                key = f"{experiment}-{robot}" + ("-bullet" if engine == "bullet" else "")
+                if not (folder / "policy.onnx").exists():
+                    results[key] = None
+                    progress(f"{key}: no policy at {folder}")
+                    continue
+                progress(f"{key}: {folder}")
+                extra = {"engine": engine} if experiment != "figure8" else {}
+                run_cfg = config_cls(
+                    policy=str(folder), trials=cfg.trials or trials, out=str(out / key), **extra
+                )
+                results[key] = evaluate(run_cfg, progress=lambda msg, k=key: progress(f"  {k}: {msg}"))
     path = out / "report.md"
     out.mkdir(parents=True, exist_ok=True)
     path.write_text(render(results, out))
@@ -185,6 +197,25 @@ def render(results: dict, out: Path) -> str:
                 cells += [_num(x and x[case], "{:.0%}"), f"{p['mujoco']:.0%} / {p['isaac']:.0%}"]
             lines.append(f"| {label} | " + " | ".join(cells) + " |")
         lines += [""] + _plots(out, "righting", r)
+    bullet = {k: v for k, v in r.items() if k.endswith("-bullet")}
+    if bullet:
+        lines += [
+            "## Second engine: the same exported policies in PyBullet",
+            "",
+            "| experiment | robot | MuJoCo | PyBullet |",
+            "| --- | --- | --- | --- |",
+        ]
+        fields = {
+            "speed": ("top_speed",),
+            "turn": ("in_place", "moving"),
+            "righting": ("pitch90", "roll135_pitch45", "roll180"),
+        }
+        for key, x in bullet.items():
+            experiment, robot, _ = key.split("-")
+            m = r.get(f"{experiment}-{robot}")
+            for f in fields[experiment]:
+                lines.append(f"| {experiment} {f} | {robot} | {_num(m and m[f])} | {_num(x and x[f])} |")
+        lines.append("")
     lines += ["## Raw results", ""]
     for key, x in r.items():
         lines.append(f"- `{key}`: " + (f"[results.json]({key}/results.json)" if x else "no policy shipped"))
