@@ -21,6 +21,7 @@ def gait(phases: dict[str, float], duty: float) -> dict:
         ("trot", {"FL": 0.5, "FR": 0.0, "RL": 0.0, "RR": 0.5}, 0.5),
         ("pace", {"FL": 0.0, "FR": 0.5, "RL": 0.0, "RR": 0.5}, 0.5),
         ("half-bound", {"FL": 0.5, "FR": 0.6, "RL": 0.0, "RR": 0.0}, 0.25),
+        ("walk", {"RL": 0.0, "FL": 0.25, "RR": 0.5, "FR": 0.75}, 0.75),
     ],
 )
 def test_symmetric_and_paired_gaits(name, phases, duty):

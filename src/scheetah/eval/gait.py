@@ -7,7 +7,8 @@ the left hind foot.
 Names, from the touchdown phases of the pairs (front pair FL/FR, rear pair RL/RR):
 ``pronk`` (all four together), ``bound`` (each pair together, the pairs half a stride apart),
 ``half-bound`` (one pair together, the other split), ``trot`` (diagonals together), ``pace``
-(lateral pairs together), and gallops, where both pairs are split: ``rotary gallop`` when the
+(lateral pairs together), ``walk`` (symmetric, four beats: each pair half a stride apart, the
+diagonals split), and gallops, where both pairs are split: ``rotary gallop`` when the
 footfalls go round the body (the rear lead and the front lead on opposite sides, e.g.
 LH→RH→RF→LF, the paper's G2) and ``transverse gallop`` when they cross it (same side, e.g.
 LH→RH→LF→RF). Gallops carry the kind of their flights (the gallop classification the paper
@@ -112,6 +113,9 @@ def analyse(contact: np.ndarray, dt: float, together: float = 0.06) -> dict:
         name = "pace"
     elif front_together or rear_together:
         name = "half-bound"
+    elif front > 0.4 and rear > 0.4:
+        # a symmetric gait whose diagonals and laterals are both split: the four-beat walk
+        name = "walk"
     else:
         # both pairs split: which foot of each pair lands first (the lead lands second)
         rear_first = "RL" if _circ(phase["RR"] - phase["RL"]) > 0 else "RR"
