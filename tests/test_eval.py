@@ -170,6 +170,7 @@ def test_figure8_on_the_zero_policy_never_finishes(zero_policy, tmp_path):
     cfg = Figure8Config(policy=str(zero_policy), speeds="1.0", trials=2, timeout_s=2.0, out=str(tmp_path))
     result = evaluate(cfg)
     assert result["1.0"]["completed"] == 0 and result["1.0"]["time"] is None
+    assert (tmp_path / "figure8.mp4").stat().st_size > 1000 and (tmp_path / "figure8.png").exists()
 
 
 def test_eval_all_writes_the_report(zero_policy, tmp_path):

@@ -122,6 +122,8 @@ class Figure8Config:
     """A lap not finished by then is a failure."""
     seed: int = 0
     """Seed of the observation noise."""
+    video: bool = True
+    """Write figure8.mp4: the first trial's lap at the first speed."""
     out: str = "out/eval/figure8"
     """Folder for results.json and figure8.png."""
 
@@ -139,6 +141,7 @@ def lap(policy: Policy, cfg: Figure8Config, vx: float) -> dict:
     failed = np.zeros(cfg.trials, dtype=bool)
     times = np.full(cfg.trials, np.nan)
     errors, speed_err, xy_log = [[] for _ in range(cfg.trials)], [[] for _ in range(cfg.trials)], []
+    qpos_log: list[np.ndarray] = []
     total = tracker.length[-1]
     steps = int(cfg.timeout_s / env.dt)
     for k in range(steps):
@@ -156,6 +159,7 @@ def lap(policy: Policy, cfg: Figure8Config, vx: float) -> dict:
             errors[i].append(dist[i])
             speed_err[i].append(abs(speed[i] - vx))
         xy_log.append(xy.copy())
+        qpos_log.append(np.array(env.sim.qpos[0]))
         finished = ~done & (tracker.progress() >= total - 0.05)
         times[finished] = (k + 1) * env.dt
         done |= finished
@@ -175,6 +179,7 @@ def lap(policy: Policy, cfg: Figure8Config, vx: float) -> dict:
         "completed": int(ok.sum()),
         "trials": cfg.trials,
         "xy": np.array(xy_log)[:, 0],
+        "qpos": np.array(qpos_log),
     }
 
 
@@ -185,7 +190,7 @@ def evaluate(cfg: Figure8Config, progress=None) -> dict:
     for vx in (float(v) for v in cfg.speeds.split(",")):
         r = lap(policy, cfg, vx)
         laps[f"{vx:.1f}"] = r
-        result[f"{vx:.1f}"] = {k: v for k, v in r.items() if k != "xy"}
+        result[f"{vx:.1f}"] = {k: v for k, v in r.items() if k not in ("xy", "qpos")}
         if progress:
             progress(f"v_x {vx:.1f}: {r['completed']} of {cfg.trials} laps, time {r['time']}")
     result["config"] = asdict(cfg)
@@ -193,6 +198,10 @@ def evaluate(cfg: Figure8Config, progress=None) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(result, indent=2))
     _plot(laps, out / "figure8.png", policy)
+    if cfg.video and laps:
+        from scheetah.eval.rollout import video
+
+        video(policy.robot, next(iter(laps.values()))["qpos"], out / "figure8.mp4")
     return result
 
 

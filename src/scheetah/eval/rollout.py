@@ -90,3 +90,29 @@ def to_jsonable(obj):
     if isinstance(obj, np.generic):
         return obj.item()
     return obj
+
+
+def video(
+    robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, width: int = 480, height: int = 360
+):
+    """An MP4 of one robot's recorded states (MuJoCo renderer, camera following the base)."""
+    import imageio.v3 as iio
+    import mujoco
+
+    from scheetah.robot import build
+
+    model = build.load_model(robot)
+    data = mujoco.MjData(model)
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.azimuth, cam.elevation, cam.distance = 150.0, -15.0, 2.4
+    frames = []
+    with mujoco.Renderer(model, height, width) as renderer:
+        for q in qpos[::every]:
+            data.qpos[:] = q
+            mujoco.mj_forward(model, data)
+            cam.lookat[:] = (data.qpos[0] - 0.15, data.qpos[1], 0.3)
+            renderer.update_scene(data, camera=cam)
+            frames.append(renderer.render().copy())
+    iio.imwrite(path, np.stack(frames), plugin="FFMPEG", fps=fps, codec="libx264", macro_block_size=1)
+    return path

@@ -51,6 +51,8 @@ class SpeedConfig:
     """Seed of the observation noise."""
     engine: str = "mujoco"
     """Physics engine: mujoco (the training engine) or bullet (PyBullet on the URDF)."""
+    video: bool = True
+    """Write speed.mp4: the first trial at the top target (MuJoCo engine)."""
     out: str = "out/eval/speed"
     """Folder for results.json and the plots."""
 
@@ -156,6 +158,10 @@ def evaluate(cfg: SpeedConfig, progress=None) -> dict:
         result["gait_detail"] = gaits[0]
         result["at_target"] = row["target"]
         _plots(trace, row, names, out, policy)
+        if cfg.video and cfg.engine == "mujoco":
+            from scheetah.eval.rollout import video
+
+            video(policy.robot, trace.qpos, out / "speed.mp4")
     else:
         result.update({"pitch_range": None, "gait": "none", "at_target": None})
     (out / "results.json").write_text(json.dumps(result, indent=2))

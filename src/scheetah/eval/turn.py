@@ -46,6 +46,8 @@ class TurnConfig:
     """Seed of the observation noise."""
     engine: str = "mujoco"
     """Physics engine: mujoco (the training engine) or bullet (PyBullet on the URDF)."""
+    video: bool = True
+    """Write turn.mp4: the first trial at the highest yaw rate held in place (MuJoCo engine)."""
     out: str = "out/eval/turn"
     """Folder for results.json and turn.png."""
 
@@ -100,6 +102,10 @@ def evaluate(cfg: TurnConfig, progress=None) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(result, indent=2))
     _plot(cases, out / "turn.png", policy)
+    if cfg.video and cfg.engine == "mujoco" and cases["in_place"]["last"]:
+        from scheetah.eval.rollout import video
+
+        video(policy.robot, cases["in_place"]["last"]["qpos"], out / "turn.mp4")
     return result
 
 
