@@ -67,17 +67,19 @@ def test_bad_input_is_one_line_exit_2(tmp_path):
     assert not (tmp_path / "x.xml").exists()
 
 
-def test_every_subcommand_has_help():
-    for args in (
-        ["--help"],
-        ["render", "--help"],
-        ["model", "--help"],
-        ["model", "export", "--help"],
-        ["model", "info", "--help"],
-        ["model", "write", "--help"],
-    ):
-        proc = run(*args)
-        assert proc.returncode == 0 and "usage: scheetah" in proc.stdout, args
+def test_every_subcommand_has_help(capsys):
+    proc = run("--help")  # the real console entry once
+    assert proc.returncode == 0 and "usage: scheetah" in proc.stdout
+    commands = [["render"], ["bench"], ["train"], ["play"], ["curves"], ["eval"], ["model"],
+                ["model", "export"], ["model", "info"], ["model", "write"], ["eval", "speed"],
+                ["eval", "turn"], ["eval", "figure8"], ["eval", "righting"], ["eval", "all"],
+                ["eval", "track"]]  # fmt: skip
+    for args in commands:
+        with pytest.raises(SystemExit) as exit_info:
+            main([*args, "--help"])
+        assert exit_info.value.code == 0, args
+        out = capsys.readouterr().out
+        assert out.startswith(f"usage: scheetah {' '.join(args)}"), args
 
 
 def test_committed_models_are_generated_from_the_spec():
