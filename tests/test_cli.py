@@ -58,6 +58,10 @@ def test_bad_input_is_one_line_exit_2(tmp_path):
         ["render", "--robot", "tripod"],
         ["render", "--fps", "0", "--out", str(tmp_path / "r")],
         ["fly"],
+        ["eval", "speed", "--trials", "0"],
+        ["eval", "figure8", "--speeds", "a,b"],
+        ["eval", "track", "--policy", str(tmp_path / "nowhere")],
+        ["eval", "speed", "--engine", "ode"],
     ):
         proc = run(*args)
         assert proc.returncode == 2, args

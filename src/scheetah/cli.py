@@ -157,101 +157,37 @@ def _cmd_play(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_eval_track(args: argparse.Namespace) -> int:
-    from scheetah.eval.track import TrackConfig, evaluate
+EXPERIMENTS: dict[str, tuple[str, str, tuple[str, ...] | None]] = {
+    "track": ("scheetah.eval.track", "TrackConfig", None),
+    "speed": ("scheetah.eval.speed", "SpeedConfig", ("top_speed", "pitch_range", "yaw_range", "roll_range",
+                                                      "gait", "at_target")),
+    "turn": ("scheetah.eval.turn", "TurnConfig", ("in_place", "moving")),
+    "figure8": ("scheetah.eval.figure8", "Figure8Config", ("1.0", "1.5", "2.0", "2.5")),
+    "righting": ("scheetah.eval.righting", "RightingConfig", ("pitch90", "roll135_pitch45", "roll180")),
+}  # fmt: skip
+"""Each experiment: its module, its config class, the result keys printed (None: all)."""
+
+
+def _experiment(name: str):
+    import importlib
+
+    module_name, cls_name, keys = EXPERIMENTS[name]
+    module = importlib.import_module(module_name)
+    return module, getattr(module, cls_name), keys
+
+
+def _cmd_eval(args: argparse.Namespace) -> int:
     from scheetah.policy import PolicyError
 
-    cfg = config_from_args(TrackConfig, args)
-    if cfg.robots < 1 or cfg.seconds <= 0 or cfg.accel <= 0:
-        raise UserError("--robots, --seconds and --accel must be positive")
+    module, cls, keys = _experiment(args.experiment)
+    cfg = config_from_args(cls, args)
+    if (problem := cfg.problem()) is not None:
+        raise UserError(problem)
     try:
-        result = evaluate(cfg)
+        result = module.evaluate(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
     except PolicyError as exc:
         raise UserError(str(exc)) from None
-    print(json.dumps(result, indent=2))
-    print(f"results: {Path(cfg.out) / 'results.json'}")
-    return 0
-
-
-def _cmd_eval_speed(args: argparse.Namespace) -> int:
-    from scheetah.eval.speed import SpeedConfig, evaluate
-    from scheetah.policy import PolicyError
-
-    cfg = config_from_args(SpeedConfig, args)
-    if (
-        cfg.trials < 1
-        or cfg.step <= 0
-        or cfg.accel <= 0
-        or cfg.hold_s <= 0
-        or not 0 < cfg.window_s <= cfg.hold_s
-    ):
-        raise UserError("--trials, --step, --accel and --hold-s must be positive, 0 < --window-s <= --hold-s")
-    try:
-        result = evaluate(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
-    except PolicyError as exc:
-        raise UserError(str(exc)) from None
-    summary = {
-        k: result.get(k) for k in ("top_speed", "pitch_range", "yaw_range", "roll_range", "gait", "at_target")
-    }
-    print(json.dumps(summary, indent=2))
-    print(f"results: {Path(cfg.out) / 'results.json'}")
-    return 0
-
-
-def _cmd_eval_righting(args: argparse.Namespace) -> int:
-    from scheetah.eval.righting import RightingConfig, evaluate
-    from scheetah.policy import PolicyError
-
-    cfg = config_from_args(RightingConfig, args)
-    if cfg.trials < 1 or cfg.seconds <= 0 or cfg.height <= 0:
-        raise UserError("--trials, --seconds and --height must be positive")
-    try:
-        result = evaluate(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
-    except PolicyError as exc:
-        raise UserError(str(exc)) from None
-    print(json.dumps({k: result[k] for k in ("pitch90", "roll135_pitch45", "roll180")}, indent=2))
-    print(f"results: {Path(cfg.out) / 'results.json'}")
-    return 0
-
-
-def _cmd_eval_turn(args: argparse.Namespace) -> int:
-    from scheetah.eval.turn import TurnConfig, evaluate
-    from scheetah.policy import PolicyError
-
-    cfg = config_from_args(TurnConfig, args)
-    if (
-        cfg.trials < 1
-        or cfg.step <= 0
-        or cfg.accel <= 0
-        or cfg.hold_s <= 0
-        or not 0 < cfg.window_s <= cfg.hold_s
-    ):
-        raise UserError("--trials, --step, --accel and --hold-s must be positive, 0 < --window-s <= --hold-s")
-    try:
-        result = evaluate(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
-    except PolicyError as exc:
-        raise UserError(str(exc)) from None
-    print(json.dumps({k: result[k] for k in ("in_place", "moving")}, indent=2))
-    print(f"results: {Path(cfg.out) / 'results.json'}")
-    return 0
-
-
-def _cmd_eval_figure8(args: argparse.Namespace) -> int:
-    from scheetah.eval.figure8 import Figure8Config, evaluate
-    from scheetah.policy import PolicyError
-
-    cfg = config_from_args(Figure8Config, args)
-    try:
-        speeds = [float(v) for v in cfg.speeds.split(",")]
-    except ValueError:
-        raise UserError(f"--speeds must be comma-separated numbers, got {cfg.speeds!r}") from None
-    if not speeds or min(speeds) <= 0 or cfg.trials < 1 or cfg.gain <= 0 or cfg.timeout_s <= 0:
-        raise UserError("--speeds, --trials, --gain and --timeout-s must be positive")
-    try:
-        result = evaluate(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
-    except PolicyError as exc:
-        raise UserError(str(exc)) from None
-    print(json.dumps({k: v for k, v in result.items() if k not in ("config", "policy")}, indent=2))
+    print(json.dumps(result if keys is None else {k: result.get(k) for k in keys}, indent=2))
     print(f"results: {Path(cfg.out) / 'results.json'}")
     return 0
 
@@ -403,7 +339,7 @@ def build_parser() -> argparse.ArgumentParser:
         "is measured: mean and spread of v_x, yaw rate, falls. Writes results.json and track.png.",
     )
     add_config_args(track, TrackConfig)
-    track.set_defaults(func=_cmd_eval_track)
+    track.set_defaults(func=_cmd_eval)
 
     from scheetah.eval.speed import SpeedConfig
 
@@ -416,7 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
         "gait.png.",
     )
     add_config_args(speed, SpeedConfig, choices={"engine": ("mujoco", "bullet")})
-    speed.set_defaults(func=_cmd_eval_speed)
+    speed.set_defaults(func=_cmd_eval)
 
     from scheetah.eval.figure8 import Figure8Config
     from scheetah.eval.report import AllConfig
@@ -441,7 +377,7 @@ def build_parser() -> argparse.ArgumentParser:
         "command. One lap from the crossing per speed. Writes results.json and figure8.png.",
     )
     add_config_args(fig8, Figure8Config)
-    fig8.set_defaults(func=_cmd_eval_figure8)
+    fig8.set_defaults(func=_cmd_eval)
 
     turn = esub.add_parser(
         "turn",
@@ -450,7 +386,7 @@ def build_parser() -> argparse.ArgumentParser:
         "median over trials of the highest held yaw rate. Writes results.json and turn.png.",
     )
     add_config_args(turn, TurnConfig, choices={"engine": ("mujoco", "bullet")})
-    turn.set_defaults(func=_cmd_eval_turn)
+    turn.set_defaults(func=_cmd_eval)
 
     righting = esub.add_parser(
         "righting",
@@ -460,7 +396,7 @@ def build_parser() -> argparse.ArgumentParser:
         "three feet after --seconds, no trunk or spine-link contact. Writes results.json and righting.png.",
     )
     add_config_args(righting, RightingConfig, choices={"engine": ("mujoco", "bullet")})
-    righting.set_defaults(func=_cmd_eval_righting)
+    righting.set_defaults(func=_cmd_eval)
 
     curves = sub.add_parser("curves", help="plot a run's TensorBoard curves (rewards, curriculum) to a PNG")
     curves.add_argument("run_dir", help="a run directory of scheetah train")

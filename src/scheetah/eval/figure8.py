@@ -127,6 +127,16 @@ class Figure8Config:
     out: str = "out/eval/figure8"
     """Folder for results.json and figure8.png."""
 
+    def problem(self) -> str | None:
+        """What is wrong with these settings, if anything (for a one-line error)."""
+        try:
+            speeds = [float(v) for v in self.speeds.split(",")]
+        except ValueError:
+            return f"--speeds must be comma-separated numbers, got {self.speeds!r}"
+        if not speeds or min(speeds) <= 0 or self.trials < 1 or self.gain <= 0 or self.timeout_s <= 0:
+            return "--speeds, --trials, --gain and --timeout-s must be positive"
+        return None
+
 
 def lap(policy: Policy, cfg: Figure8Config, vx: float) -> dict:
     heading = start_heading()

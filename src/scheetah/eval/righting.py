@@ -49,6 +49,12 @@ class RightingConfig:
     out: str = "out/eval/righting"
     """Folder for results.json and righting.png."""
 
+    def problem(self) -> str | None:
+        """What is wrong with these settings, if anything (for a one-line error)."""
+        if self.trials < 1 or self.seconds <= 0 or self.height <= 0:
+            return "--trials, --seconds and --height must be positive"
+        return None
+
 
 def success(trunk_touched: np.ndarray, gravity_z_end: np.ndarray, feet_down_end: np.ndarray) -> np.ndarray:
     """The protocol's verdict per trial: never a trunk or spine-link contact, upright within 25°

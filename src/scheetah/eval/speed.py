@@ -56,6 +56,14 @@ class SpeedConfig:
     out: str = "out/eval/speed"
     """Folder for results.json and the plots."""
 
+    def problem(self) -> str | None:
+        """What is wrong with these settings, if anything (for a one-line error)."""
+        if self.trials < 1 or self.step <= 0 or self.accel <= 0 or self.hold_s <= 0:
+            return "--trials, --step, --accel and --hold-s must be positive"
+        if not 0 < self.window_s <= self.hold_s:
+            return "--window-s must be positive and at most --hold-s"
+        return None
+
 
 def window_stats(v_forward: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Mean and standard deviation over the window (axis 0) of each trial's forward speed."""

@@ -41,8 +41,14 @@ class TrackConfig:
     out: str = "out/eval/track"
     """Folder for results.json and track.png."""
 
+    def problem(self) -> str | None:
+        """What is wrong with these settings, if anything (for a one-line error)."""
+        if self.robots < 1 or self.seconds <= 0 or self.accel <= 0:
+            return "--robots, --seconds and --accel must be positive"
+        return None
 
-def evaluate(cfg: TrackConfig) -> dict:
+
+def evaluate(cfg: TrackConfig, progress=None) -> dict:
     policy = Policy(Path(cfg.policy))
     env = eval_env(policy, cfg.robots, cfg.seconds, cfg.vx, cfg.vy, cfg.wz, cfg.accel, cfg.seed)
     trace = run(policy, env, cfg.seconds)

@@ -51,6 +51,14 @@ class TurnConfig:
     out: str = "out/eval/turn"
     """Folder for results.json and turn.png."""
 
+    def problem(self) -> str | None:
+        """What is wrong with these settings, if anything (for a one-line error)."""
+        if self.trials < 1 or self.step <= 0 or self.accel <= 0 or self.hold_s <= 0:
+            return "--trials, --step, --accel and --hold-s must be positive"
+        if not 0 < self.window_s <= self.hold_s:
+            return "--window-s must be positive and at most --hold-s"
+        return None
+
 
 def sweep(policy: Policy, cfg: TurnConfig, vx: float, progress=None) -> dict:
     rows, last = [], None
