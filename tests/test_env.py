@@ -220,3 +220,29 @@ def test_foot_timers_bridge_short_gaps_and_date_lift_offs():
     assert float(feet.liftoff_t[0, 0]) == pytest.approx(8 * dt)  # ... and dated to when it happened
     assert float(feet.last_contact_time[0, 0]) == pytest.approx(6 * dt)  # stance from 2 to 8
     assert float(feet.last_air_time[0, 0]) == pytest.approx(6 * dt)  # flight from 8 to 14
+
+
+@pytest.mark.parametrize("fresh", [True, False])
+def test_curriculum_scores_only_episodes_run_under_the_current_range(fresh):
+    from scheetah.mdp import rewards as R
+    from scheetah.mdp.commands import CommandConfig
+
+    commands = CommandConfig(lin_vel_x=(0.0, 1.0), curriculum=True, curriculum_fresh_scores=fresh)
+    always = {  # std 100: the tracking reward is 1 whatever the robot does, so every score is 1.0
+        "track_lin_vel_xy_exp": R.RewardTerm(R.track_lin_vel_xy_exp, 1.0, {"std": 100.0}),
+        "track_ang_vel_z_exp": R.RewardTerm(R.track_ang_vel_z_exp, 1.0, {"std": 100.0}),
+    }
+    env = LocomotionEnv(quiet(episode_length_s=0.1, commands=commands, rewards=always))  # 5 steps
+    env.episode_length_buf[2:] = -3  # robots 2 and 3 end 3 steps later, still under the first range
+
+    def run(steps: int) -> float:
+        for _ in range(steps):
+            env.step(torch.zeros(4, 15))
+        return env.update_curriculum()["Curriculum/lin_fraction"]
+
+    assert run(5) == pytest.approx(0.2)  # robots 0, 1 ended full episodes at 10 %: grow
+    # robots 2, 3 end now, but their episodes began under the 10 % range
+    assert run(3) == pytest.approx(0.2 if fresh else 0.3)
+    # robots 0, 1 restarted before the range grew (targets drawn at 10 %): not scored; robots 2, 3
+    # restarted after it, under 20 %: scored
+    assert run(5) == pytest.approx(0.3 if fresh else 0.4)

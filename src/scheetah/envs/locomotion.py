@@ -70,7 +70,10 @@ class LocomotionEnv(VecEnv):
         c = cfg.commands
         start = c.curriculum_start if c.curriculum else 1.0
         self.curriculum = Curriculum(lin_fraction=start, ang_fraction=start)
-        self._score_sums = {"lin": 0.0, "ang": 0.0, "count": 0}
+        self._score_sums = {"lin": 0.0, "ang": 0.0}
+        self._score_counts = {"lin": 0, "ang": 0}
+        self._epoch = {"lin": 0, "ang": 0}  # bumped when that range grows
+        self._start_epoch = {"lin": torch.zeros(n, dtype=torch.long), "ang": torch.zeros(n, dtype=torch.long)}
         self.push_timer = torch.zeros(n)
         self.feet = FootTimers.zeros(n, debounce=cfg.contact_debounce_steps)
         self.friction = torch.full((n,), spec.FRICTION)
@@ -259,16 +262,20 @@ class LocomotionEnv(VecEnv):
         """Grow the command ranges from the episodes ended since the last call (once per training
         iteration); returns the curriculum's state for logging."""
         c = self.cfg.commands
-        n = self._score_sums["count"]
-        if c.curriculum and n:
+        if c.curriculum:
             scores = {}
             for key, term in (("lin", "track_lin_vel_xy_exp"), ("ang", "track_ang_vel_z_exp")):
                 weight = self.reward_terms[term].weight if term in self.reward_terms else 0.0
+                n = self._score_counts[key]
                 scores[key] = (
-                    self._score_sums[key] / n / (weight * self.cfg.episode_length_s) if weight else None
+                    self._score_sums[key] / n / (weight * self.cfg.episode_length_s) if weight and n else None
                 )
+            before = (self.curriculum.lin_fraction, self.curriculum.ang_fraction)
             self.curriculum.update(c, scores["lin"], scores["ang"])
-        self._score_sums = {"lin": 0.0, "ang": 0.0, "count": 0}
+            self._epoch["lin"] += int(self.curriculum.lin_fraction != before[0])
+            self._epoch["ang"] += int(self.curriculum.ang_fraction != before[1])
+        self._score_sums = {"lin": 0.0, "ang": 0.0}
+        self._score_counts = {"lin": 0, "ang": 0}
         return {
             "Curriculum/lin_fraction": self.curriculum.lin_fraction,
             "Curriculum/ang_fraction": self.curriculum.ang_fraction,
@@ -335,6 +342,8 @@ class LocomotionEnv(VecEnv):
         self.lin_accel[ids] = self._uniform(k, c.lin_accel)
         self.yaw_accel[ids] = self._uniform(k, c.yaw_accel)
         self.yaw_start[ids] = self._uniform(k, c.yaw_delay_s)
+        for key in ("lin", "ang"):
+            self._start_epoch[key][ids] = self._epoch[key]
         self.push_timer[ids] = self._push_interval(k)
         for s in self.episode_sums.values():
             s[ids] = 0.0
@@ -345,9 +354,12 @@ class LocomotionEnv(VecEnv):
             log[f"Episode_Reward/{name}"] = float(s[ids].mean()) / seconds
             self.recent_rewards[name] = log[f"Episode_Reward/{name}"]
         for key, term in (("lin", "track_lin_vel_xy_exp"), ("ang", "track_ang_vel_z_exp")):
+            scored = ids
+            if self.cfg.commands.curriculum_fresh_scores:  # only episodes run under the current range
+                scored = ids[self._start_epoch[key][ids] == self._epoch[key]]
             if term in self.episode_sums:
-                self._score_sums[key] += float(self.episode_sums[term][ids].sum())
-        self._score_sums["count"] += len(ids)
+                self._score_sums[key] += float(self.episode_sums[term][scored].sum())
+            self._score_counts[key] += len(scored)
         log["Episode_Termination/illegal_contact"] = int(illegal[ids].sum())
         log["Episode_Termination/time_out"] = int(time_out[ids].sum())
         n_div = int(diverged[ids].sum())

@@ -40,6 +40,10 @@ class CommandConfig:
     """Starting fraction of the full ranges."""
     curriculum_step: float = 0.1
     """Growth of the fraction per iteration while the tracking reward is above its threshold."""
+    curriculum_fresh_scores: bool = True
+    """Score only episodes that started under the current range. Off, episodes begun under a
+    narrower range keep the score high for up to one episode after a growth step, and the range
+    races ahead several steps at once (seen: 0.8 to 3.2 m/s in a few iterations, then a stall)."""
     lin_threshold: float = 0.8
     """Linear range grows while the mean episodic linear tracking reward exceeds this share of its
     maximum."""
