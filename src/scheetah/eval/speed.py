@@ -58,11 +58,24 @@ class SpeedConfig:
 
     def problem(self) -> str | None:
         """What is wrong with these settings, if anything (for a one-line error)."""
-        if self.trials < 1 or self.step <= 0 or self.accel <= 0 or self.hold_s <= 0:
-            return "--trials, --step, --accel and --hold-s must be positive"
-        if not 0 < self.window_s <= self.hold_s:
-            return "--window-s must be positive and at most --hold-s"
-        return None
+        return sweep_problem(self)
+
+
+def sweep_problem(cfg) -> str | None:
+    """The checks every target sweep (speed, turn) shares."""
+    if cfg.trials < 1 or cfg.step <= 0 or cfg.accel <= 0 or cfg.hold_s <= 0:
+        return "--trials, --step, --accel and --hold-s must be positive"
+    if not 0 < cfg.window_s <= cfg.hold_s:
+        return "--window-s must be positive and at most --hold-s"
+    return None
+
+
+def saturated(means: list[float], gain: float = 0.1) -> bool:
+    """Two targets in a row raised the mean achieved value by less than ``gain``."""
+    if len(means) < 3:
+        return False
+    best = max(means[:-2])
+    return means[-1] < best + gain and means[-2] < best + gain
 
 
 def window_stats(v_forward: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -122,8 +135,7 @@ def evaluate(cfg: SpeedConfig, progress=None) -> dict:
             progress(f"target {target:.1f} m/s: held by {int(row['held'].sum())} of {cfg.trials}")
         if not row["held"].any():
             break
-        means = [float(r["achieved"].mean()) for r in rows]
-        if len(means) >= 3 and means[-1] < max(means[:-2]) + 0.1 and means[-2] < max(means[:-2]) + 0.1:
+        if saturated([float(r["achieved"].mean()) for r in rows]):
             break  # two targets in a row gained nothing: the policy's speed has saturated
         target += cfg.step
     achieved = np.stack([r["achieved"] for r in rows])

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from scheetah.eval.speed import SPINE, held, rollout, top_speeds, window_stats
+from scheetah.eval.speed import SPINE, held, rollout, saturated, sweep_problem, top_speeds, window_stats
 from scheetah.policy import Policy
 
 
@@ -53,11 +53,7 @@ class TurnConfig:
 
     def problem(self) -> str | None:
         """What is wrong with these settings, if anything (for a one-line error)."""
-        if self.trials < 1 or self.step <= 0 or self.accel <= 0 or self.hold_s <= 0:
-            return "--trials, --step, --accel and --hold-s must be positive"
-        if not 0 < self.window_s <= self.hold_s:
-            return "--window-s must be positive and at most --hold-s"
-        return None
+        return sweep_problem(self)
 
 
 def sweep(policy: Policy, cfg: TurnConfig, vx: float, progress=None) -> dict:
@@ -86,8 +82,7 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, progress=None) -> dict:
             }
         if not ok.any():
             break
-        means = [float(r["achieved"].mean()) for r in rows]
-        if len(means) >= 3 and means[-1] < max(means[:-2]) + 0.1 and means[-2] < max(means[:-2]) + 0.1:
+        if saturated([float(r["achieved"].mean()) for r in rows]):
             break  # saturated
         target += cfg.step
     tops = top_speeds(np.stack([r["achieved"] for r in rows]), np.stack([r["held"] for r in rows]))
