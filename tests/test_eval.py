@@ -184,3 +184,36 @@ def test_eval_all_writes_the_report(zero_policy, tmp_path):
     assert "| spine | 0.00 | 6.0 | 6.9 | none |" in report
     assert "| rigid | — | 4.8 | 6.0 | no policy |" in report
     assert json.loads((tmp_path / "out" / "speed-spine" / "results.json").read_text())["top_speed"] == 0.0
+
+
+def test_righting_writes_its_plot_traces_and_video(zero_policy, tmp_path):
+    from scheetah.eval.report import AllConfig, run_all
+
+    for robot in ("spine",):
+        shutil.copytree(zero_policy, tmp_path / "policies" / f"righting-{robot}")
+    cfg = AllConfig(
+        policies=str(tmp_path / "policies"), out=str(tmp_path / "out"), trials=2, experiments="righting"
+    )
+    report = run_all(cfg, progress=lambda msg: None).read_text()
+    folder = tmp_path / "out" / "righting-spine"
+    result = json.loads((folder / "results.json").read_text())
+    assert result["roll180"] == 0.0  # holding the default pose it lands on its back
+    traces = np.load(folder / "traces.npz")
+    assert traces["roll180_roll_deg"].shape == (150,)  # 3 s at 50 Hz, robot 0
+    assert abs(traces["roll180_roll_deg"][0]) > 150  # released upside down
+    assert (folder / "righting.mp4").stat().st_size > 1000 and (folder / "righting.png").exists()
+    assert "![righting, spine against rigid](righting-compare.png)" in report
+    assert (tmp_path / "out" / "righting-compare.png").stat().st_size > 1000
+
+
+def test_eval_draws_a_progress_bar_in_simulated_seconds(zero_policy, tmp_path):
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "scheetah.cli", "eval", "track", "--policy", str(zero_policy), "--robots", "2",
+         "--seconds", "1.0", "--out", str(tmp_path)],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-1500:]
+    assert "track spine: 100%" in proc.stderr and "1/1 s simulated" in proc.stderr

@@ -232,3 +232,63 @@ def test_every_task_trains_for_both_robots(task, robot, tmp_path):
     desc = json.loads((out / "policy.json").read_text())
     assert desc["task"] == task and desc["robot"] == robot
     assert len(desc["joint_order"]) == (15 if robot == "spine" else 12)
+
+
+def test_export_makes_a_policy_folder_from_any_checkpoint(finished_run, tmp_path):
+    """`scheetah export` writes everything a shipped policy folder holds, for the checkpoint asked for,
+    and its ONNX gives that checkpoint's actions (not the newest one's)."""
+    import onnxruntime as ort
+
+    from scheetah.envs.locomotion import LocomotionEnv
+    from scheetah.train.run import Runner
+
+    out = tmp_path / "gallop-spine"
+    proc = scheetah("export", str(finished_run), "--checkpoint", str(finished_run / "model_1.pt"),
+                    "--out", str(out), cwd=tmp_path)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-1500:]
+    names = {p.name for p in out.iterdir()}
+    assert {"policy.onnx", "policy.json", "model_1.pt", "config.json", "commands.txt", "curves.png"} <= names
+    desc = json.loads((out / "policy.json").read_text())
+    assert desc["checkpoint"] == "model_1.pt" and desc["iteration"] == 1
+    assert "scheetah train gallop --num-envs 16" in (out / "commands.txt").read_text()
+    cfg = config_from_dict(json.loads((finished_run / "config.json").read_text()))
+    runner = Runner(LocomotionEnv(cfg.env), cfg, log_dir=None)
+    runner.load(str(finished_run / "model_1.pt"))
+    obs = runner.env.get_observations()
+    expected = runner.get_inference_policy()(obs).detach().numpy()
+    got = ort.InferenceSession(str(out / "policy.onnx")).run(None, {"obs": obs["policy"].numpy()})[0]
+    assert np.allclose(got, expected, atol=1e-5)
+    # a folder holding another checkpoint is not overwritten
+    again = scheetah("export", str(finished_run), "--out", str(out), cwd=tmp_path)
+    assert again.returncode == 2 and "another checkpoint" in again.stderr
+
+
+def test_a_run_directory_is_exported_again_when_it_has_a_newer_checkpoint(finished_run, tmp_path):
+    from scheetah.policy import Policy
+
+    run = tmp_path / "run"
+    shutil.copytree(finished_run, run)
+    shutil.rmtree(run / "exported")  # a run stopped by a signal has checkpoints and no export
+    assert Policy(run).desc["checkpoint"] == "model_2.pt"
+    shutil.copy(run / "model_2.pt", run / "model_7.pt")  # training went on
+    assert Policy(run).desc["checkpoint"] == "model_7.pt"
+
+
+def test_warm_start_copies_the_networks_not_the_optimizer(finished_run, tmp_path):
+    """--init-from starts a new task's run from another run's networks: its first checkpoint's
+    normaliser count is the source's plus this run's samples, and the iteration count starts at 0."""
+    proc = scheetah("train", "turn", *TINY, "--iterations", "1", "--init-from", str(finished_run),
+                    "--log-dir", "runs", cwd=tmp_path)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-1500:]
+    run = tmp_path / run_dir_of(proc.stdout)
+    assert json.loads((run / "config.json").read_text())["init_from"] == str(newest_checkpoint(finished_run))
+    assert sorted(p.name for p in run.glob("model_*.pt")) == ["model_0.pt"]
+    src = torch.load(newest_checkpoint(finished_run), weights_only=False)["actor_state_dict"]
+    new = torch.load(run / "model_0.pt", weights_only=False)["actor_state_dict"]
+    key = next(k for k in src if k.endswith("count"))
+    assert int(new[key]) == int(src[key]) + 16 * 8  # 3 source iterations + 1 here, 16 envs x 8 steps
+    # the other robot's checkpoint is refused in one line
+    bad = scheetah("train", "turn", "--robot", "rigid", *TINY, "--iterations", "1", "--init-from",
+                   str(finished_run), "--log-dir", "runs2", cwd=tmp_path)  # fmt: skip
+    assert bad.returncode == 2 and "spine" in bad.stderr.strip().splitlines()[-1]
+    assert not (tmp_path / "runs2").exists()  # refused before anything was written

@@ -64,6 +64,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 def _cmd_train(args: argparse.Namespace) -> int:
     import datetime
+    import shlex
 
     from scheetah.tasks import make_task
     from scheetah.train import overrides
@@ -97,8 +98,19 @@ def _cmd_train(args: argparse.Namespace) -> int:
             cfg.ppo.save_interval = args.save_interval
         for assignment in args.set or []:
             overrides.apply(cfg, assignment)
-    elif args.set:
-        raise UserError("--set cannot change a run being resumed (its config.json is the run's truth)")
+    elif args.set or args.init_from:
+        raise UserError(
+            "--set and --init-from cannot change a run being resumed (its config.json is the run's truth)"
+        )
+    if args.init_from:
+        from scheetah.train.run import load_init
+
+        if not Path(args.init_from).exists():
+            raise UserError(f"--init-from {args.init_from}: no such checkpoint or run directory")
+        try:
+            cfg.init_from = str(load_init(Path(args.init_from), cfg.env.robot)[0])
+        except TrainError as exc:
+            raise UserError(str(exc)) from None
     if cfg.iterations < 1 or cfg.env.num_envs < 1 or cfg.ppo.save_interval < 1 or cfg.env.threads < 0:
         raise UserError("--iterations, --num-envs and --save-interval must be positive")
     if args.print_config:
@@ -114,6 +126,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
             run_dir.mkdir(parents=True)
     if rank == 0:
         _write_atomic(run_dir / "config.json", json.dumps(config_to_dict(cfg), indent=2))
+        with open(run_dir / "commands.txt", "a") as log:  # the exact commands that made this run
+            stamp = datetime.datetime.now().isoformat(timespec="seconds")
+            log.write(f"{stamp}  scheetah {' '.join(shlex.quote(a) for a in sys.argv[1:])}\n")
         print(f"run: {run_dir}", flush=True)
     try:
         out = train(cfg, run_dir, resume=bool(args.resume), show_progress=not args.no_progress)
@@ -127,6 +142,39 @@ def _cmd_train(args: argparse.Namespace) -> int:
         return 130
     if rank == 0:
         print(f"policy: {out / 'policy.onnx'}\nlayout: {out / 'policy.json'}")
+    return 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    import shutil
+
+    from scheetah.train.run import TrainError, export_checkpoint, newest_checkpoint
+
+    run_dir = Path(args.run_dir)
+    if not run_dir.is_dir():
+        raise UserError(f"{run_dir} is not a run directory")
+    checkpoint = Path(args.checkpoint) if args.checkpoint else newest_checkpoint(run_dir)
+    if checkpoint is None or not checkpoint.is_file():
+        raise UserError(f"{args.checkpoint or run_dir}: no checkpoint (model_*.pt) to export")
+    out = Path(args.out)
+    if out.exists() and any(out.glob("model_*.pt")) and not (out / checkpoint.name).exists():
+        raise UserError(f"--out {out} already holds another checkpoint; remove it or choose another folder")
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        export_checkpoint(run_dir, checkpoint, out)
+    except TrainError as exc:
+        raise UserError(str(exc)) from None
+    if checkpoint.resolve() != (out / checkpoint.name).resolve():
+        shutil.copy2(checkpoint, out / checkpoint.name)
+    for name in ("config.json", "commands.txt"):
+        if (run_dir / name).is_file() and (run_dir / name).resolve() != (out / name).resolve():
+            shutil.copy2(run_dir / name, out / name)
+    if any(run_dir.glob("events.out.tfevents.*")):
+        from scheetah.train.curves import plot
+
+        plot(run_dir, out / "curves.png")
+    for name in sorted(p.name for p in out.iterdir()):
+        print(out / name)
     return 0
 
 
@@ -183,8 +231,10 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     cfg = config_from_args(cls, args)
     if (problem := cfg.problem()) is not None:
         raise UserError(problem)
+    from scheetah.eval.progress import Bar
+
     try:
-        result = module.evaluate(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+        result = module.evaluate(cfg, progress=Bar(log=lambda msg: print(msg, file=sys.stderr, flush=True)))
     except PolicyError as exc:
         raise UserError(str(exc)) from None
     print(json.dumps(result if keys is None else {k: result.get(k) for k in keys}, indent=2))
@@ -200,7 +250,7 @@ def _cmd_eval_all(args: argparse.Namespace) -> int:
     if cfg.trials < 0:
         raise UserError("--trials must be 0 (each experiment's default) or positive")
     try:
-        path = run_all(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+        path = run_all(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True), bar=True)
     except PolicyError as exc:
         raise UserError(str(exc)) from None
     print(f"report: {path}")
@@ -315,8 +365,26 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument(
         "--print-config", action="store_true", help="print the resolved config as JSON and exit"
     )
+    train.add_argument(
+        "--init-from",
+        metavar="CHECKPOINT",
+        help="start the networks from a checkpoint (or run directory) of the same robot: a warm start "
+        "from an easier task",
+    )
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
     train.set_defaults(func=_cmd_train)
+
+    export_run = sub.add_parser(
+        "export",
+        help="make a policy folder from a run: ONNX + policy.json, checkpoint, config, commands, curves",
+        description="Export a checkpoint of a scheetah train run (default: its newest) into --out: "
+        "policy.onnx and policy.json (what eval, play and other programs load), the checkpoint, the run's "
+        "config.json and commands.txt, and curves.png. This is how policies/<task>-<robot>/ are made.",
+    )
+    export_run.add_argument("run_dir", help="a run directory of scheetah train")
+    export_run.add_argument("--checkpoint", help="the model_<it>.pt to export (default: the newest)")
+    export_run.add_argument("--out", required=True, help="the policy folder to write")
+    export_run.set_defaults(func=_cmd_export)
 
     from scheetah.eval.track import TrackConfig
     from scheetah.play import PlayConfig

@@ -15,15 +15,38 @@ class PolicyError(Exception):
     """The folder is not a usable policy for the request: one line for the user."""
 
 
+def exported_run(run_dir: Path) -> Path:
+    """A run directory's ``exported/`` folder, exported again first when its newest checkpoint is
+    not the one ``exported/policy.json`` names (a run still training, or stopped by a signal)."""
+    from scheetah.train.run import TrainError, export_checkpoint, newest_checkpoint
+
+    exported = run_dir / "exported"
+    newest = newest_checkpoint(run_dir)
+    if newest is None or not (run_dir / "config.json").is_file():
+        if (exported / "policy.json").is_file():
+            return exported
+        raise PolicyError(f"{run_dir}: a run directory with no checkpoint (model_*.pt) and no export")
+    try:
+        current = json.loads((exported / "policy.json").read_text()).get("checkpoint")
+    except (OSError, json.JSONDecodeError, AttributeError):
+        current = None
+    if current != newest.name:
+        try:
+            export_checkpoint(run_dir, newest, exported)
+        except TrainError as exc:
+            raise PolicyError(str(exc)) from None
+    return exported
+
+
 class Policy:
     """A policy as a program outside this project would run it: ONNX Runtime and its JSON."""
 
     def __init__(self, folder: Path, robot: str | None = None):
         folder = Path(folder)
         desc_file, onnx_file = folder / "policy.json", folder / "policy.onnx"
-        exported = folder / "exported"
-        if not desc_file.exists() and (exported / "policy.json").exists():  # a run directory
-            folder, desc_file, onnx_file = exported, exported / "policy.json", exported / "policy.onnx"
+        if not desc_file.exists() and ((folder / "config.json").is_file() or (folder / "exported").is_dir()):
+            folder = exported_run(folder)
+            desc_file, onnx_file = folder / "policy.json", folder / "policy.onnx"
         if not desc_file.is_file() or not onnx_file.is_file():
             raise PolicyError(f"{folder}: no policy.json and policy.onnx there")
         try:

@@ -175,7 +175,7 @@ class BulletRobot:
 
 
 def run(policy: Policy, trials: int, seconds: float, vx: float, vy: float, wz: float, accel: float,
-        seed: int = 0) -> Trace:  # fmt: skip
+        seed: int = 0, tick=None) -> Trace:  # fmt: skip
     """``trials`` robots one after another under the ramped command, like ``rollout.run``."""
     rows: dict[str, list] = {
         k: [] for k in ("vx", "wz", "v_world", "upright", "command", "joint_pos", "contact")
@@ -203,6 +203,8 @@ def run(policy: Policy, trials: int, seconds: float, vx: float, vy: float, wz: f
             log["command"].append(robot.command.copy())
             log["joint_pos"].append(robot.joints()[0])
             log["contact"].append(contacts)
+            if tick:
+                tick(ctrl_dt / trials)  # the trials run one after another
         robot.close()
         per_trial.append(log)
     for k in rows:
@@ -219,7 +221,7 @@ def run(policy: Policy, trials: int, seconds: float, vx: float, vy: float, wz: f
 
 
 def drop(policy: Policy, trials: int, seconds: float, height: float, roll: float, pitch: float,
-         noise_deg: float, seed: int = 0) -> dict:  # fmt: skip
+         noise_deg: float, seed: int = 0, tick=None) -> dict:  # fmt: skip
     """The righting protocol in PyBullet: success per trial."""
     from scheetah.eval.righting import success
 
@@ -237,6 +239,8 @@ def drop(policy: Policy, trials: int, seconds: float, height: float, roll: float
             last = robot.step(policy(robot.observation()[None])[0])
             if robot.floor_links() & robot.trunk_links:
                 touched[trial] = True
+            if tick:
+                tick(robot.dt * robot.decimation / trials)
         _, quat, _, _ = robot.base()
         gz[trial] = _rotate_inverse(quat, [0.0, 0.0, -1.0])[2]
         feet[trial] = last[-1].sum() if last is not None else 0

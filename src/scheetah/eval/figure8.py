@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from scheetah.eval.progress import start
 from scheetah.eval.rollout import eval_env
 from scheetah.mdp.math import quat_rotate
 from scheetah.policy import Policy
@@ -138,7 +139,7 @@ class Figure8Config:
         return None
 
 
-def lap(policy: Policy, cfg: Figure8Config, vx: float) -> dict:
+def lap(policy: Policy, cfg: Figure8Config, vx: float, tick=None) -> dict:
     heading = start_heading()
     env = eval_env(policy, cfg.trials, cfg.timeout_s, vx, 0.0, 0.0, accel=2.0, seed=cfg.seed)
     env.cfg.heading, env.cfg.random_heading = heading, False
@@ -176,9 +177,13 @@ def lap(policy: Policy, cfg: Figure8Config, vx: float) -> dict:
         if done.all():
             break
         obs, _, dones, extras = env.step(torch.from_numpy(policy(obs["policy"].numpy())))
+        if tick:
+            tick(env.dt)
         fell = (dones & ~extras["time_outs"]).numpy() & ~done
         failed |= fell
         done |= fell
+    if tick:
+        tick(max(0.0, cfg.timeout_s - (k + 1) * env.dt))  # a lap that ends early: the rest is done
     ok = ~failed & np.isfinite(times)
     return {
         "time": float(np.median(times[ok])) if ok.any() else None,
@@ -197,12 +202,14 @@ def evaluate(cfg: Figure8Config, progress=None) -> dict:
     policy = Policy(Path(cfg.policy))
     result: dict = {"policy": str(policy.folder), "robot": policy.robot}
     laps = {}
-    for vx in (float(v) for v in cfg.speeds.split(",")):
-        r = lap(policy, cfg, vx)
+    speeds = [float(v) for v in cfg.speeds.split(",")]
+    bar = start(progress, f"figure8 {policy.robot}", len(speeds) * cfg.timeout_s)
+    for vx in speeds:
+        r = lap(policy, cfg, vx, bar.tick)
         laps[f"{vx:.1f}"] = r
         result[f"{vx:.1f}"] = {k: v for k, v in r.items() if k not in ("xy", "qpos")}
-        if progress:
-            progress(f"v_x {vx:.1f}: {r['completed']} of {cfg.trials} laps, time {r['time']}")
+        bar(f"v_x {vx:.1f}: {r['completed']} of {cfg.trials} laps, time {r['time']}")
+    bar.close()
     result["config"] = asdict(cfg)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -72,8 +72,10 @@ class AllConfig:
     """Engines, comma-separated: mujoco, bullet (PyBullet runs speed, turn and righting)."""
 
 
-def run_all(cfg: AllConfig, progress=print) -> Path:
+def run_all(cfg: AllConfig, progress=print, bar: bool = False) -> Path:
+    """Every experiment of ``cfg``; ``progress`` gets one line per case, ``bar`` draws progress bars."""
     from scheetah.eval import figure8, righting, speed, turn
+    from scheetah.eval.progress import Bar
 
     makers = {
         "speed": (speed.SpeedConfig, speed.evaluate, 8),
@@ -106,9 +108,11 @@ def run_all(cfg: AllConfig, progress=print) -> Path:
                 run_cfg = config_cls(
                     policy=str(folder), trials=cfg.trials or trials, out=str(out / key), **extra
                 )
-                results[key] = evaluate(run_cfg, progress=lambda msg, k=key: progress(f"  {k}: {msg}"))
+                log = Bar(log=lambda msg, k=key: progress(f"  {k}: {msg}"), enabled=bar)
+                results[key] = evaluate(run_cfg, progress=log)
     path = out / "report.md"
     out.mkdir(parents=True, exist_ok=True)
+    compare_righting(out)
     path.write_text(render(results, out))
     return path
 
@@ -222,8 +226,46 @@ def render(results: dict, out: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+def compare_righting(out: Path) -> Path | None:
+    """``righting-compare.png``: roll angle and roll rate of robot 0 in each drop, spine against rigid
+    (the paper's Fig. 7), from the ``traces.npz`` that ``eval righting`` writes."""
+    import numpy as np
+
+    from scheetah.eval.righting import CASES
+
+    found = {r: out / f"righting-{r}" / "traces.npz" for r in ("spine", "rigid")}
+    found = {r: np.load(p) for r, p in found.items() if p.is_file()}
+    if not found:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, len(CASES), figsize=(4 * len(CASES), 5), sharex=True, squeeze=False)
+    for col, case in enumerate(CASES):
+        for robot, d in found.items():
+            t = np.arange(1, len(d[f"{case}_roll_deg"]) + 1) * float(d["dt"])
+            axes[0, col].plot(t, d[f"{case}_roll_deg"], label=robot)
+            axes[1, col].plot(t, d[f"{case}_roll_rate"], label=robot)
+        axes[0, col].set_title(case)
+        axes[0, col].set_ylabel("roll (deg)")
+        axes[1, col].set_ylabel("roll rate (rad/s)")
+        axes[1, col].set_xlabel("time after release (s)")
+        axes[0, col].legend(fontsize=8)
+    for ax in axes.flat:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = out / "righting-compare.png"
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
 def _plots(out: Path, experiment: str, results: dict) -> list[str]:
     lines = []
+    if experiment == "righting" and (out / "righting-compare.png").exists():
+        lines.append("![righting, spine against rigid](righting-compare.png)")
     for robot in ("spine", "rigid"):
         key = f"{experiment}-{robot}"
         if results.get(key):

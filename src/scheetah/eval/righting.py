@@ -19,6 +19,7 @@ import torch
 
 from scheetah.envs.config import DomainRandConfig, EnvConfig
 from scheetah.envs.locomotion import LocomotionEnv
+from scheetah.eval.progress import start
 from scheetah.mdp.commands import CommandConfig
 from scheetah.policy import Policy
 from scheetah.robot import spec
@@ -46,8 +47,10 @@ class RightingConfig:
     """Seed of yaw, noise and observation noise."""
     engine: str = "mujoco"
     """Physics engine: mujoco (the training engine) or bullet (PyBullet on the URDF)."""
+    video: bool = True
+    """Write righting.mp4: the first drop of each orientation, one after another (MuJoCo engine)."""
     out: str = "out/eval/righting"
-    """Folder for results.json and righting.png."""
+    """Folder for results.json, righting.png and traces.npz (robot 0 of each case)."""
 
     def problem(self) -> str | None:
         """What is wrong with these settings, if anything (for a one-line error)."""
@@ -62,7 +65,7 @@ def success(trunk_touched: np.ndarray, gravity_z_end: np.ndarray, feet_down_end:
     return ~trunk_touched & (gravity_z_end < -math.cos(math.radians(25.0))) & (feet_down_end >= 3)
 
 
-def drop(policy: Policy, cfg: RightingConfig, roll: float, pitch: float) -> dict:
+def drop(policy: Policy, cfg: RightingConfig, roll: float, pitch: float, tick=None) -> dict:
     env_cfg = EnvConfig(
         robot=policy.robot, num_envs=cfg.trials, seed=cfg.seed, reset_mode="fall", fall_height=cfg.height,
         fall_orientation=f"{roll},{pitch}", fall_orientation_noise_deg=cfg.noise_deg, joint_noise=0.1,
@@ -75,9 +78,13 @@ def drop(policy: Policy, cfg: RightingConfig, roll: float, pitch: float) -> dict
     steps = int(round(cfg.seconds / env.dt))
     touched = np.zeros(cfg.trials, dtype=bool)
     roll_trace, rate_trace, spine = [], [], []
+    qpos = [np.array(env.sim.qpos[0])]
     names = env.joint_names
     for _ in range(steps):
         obs, *_ = env.step(torch.from_numpy(policy(obs["policy"].numpy())))
+        qpos.append(np.array(env.sim.qpos[0]))
+        if tick:
+            tick(env.dt)
         s = env.state
         touched |= s.body_contact[:, TRUNK].any(1).numpy()
         g = s.gravity_b.numpy()
@@ -94,6 +101,7 @@ def drop(policy: Policy, cfg: RightingConfig, roll: float, pitch: float) -> dict
         "roll_rate": np.array(rate_trace),
         "spine": np.array(spine),
         "dt": env.dt,
+        "qpos": np.array(qpos),
     }
 
 
@@ -106,26 +114,40 @@ def evaluate(cfg: RightingConfig, progress=None) -> dict:
         "engine": cfg.engine,
     }
     traces = {}
+    if cfg.engine not in ("mujoco", "bullet"):
+        raise ValueError(f"unknown engine {cfg.engine!r}: choose mujoco or bullet")
+    bar = start(progress, f"righting {policy.robot}", len(CASES) * cfg.seconds)
     for name, (roll, pitch) in CASES.items():
         if cfg.engine == "bullet":
             from scheetah.eval import bullet
 
-            d = bullet.drop(policy, cfg.trials, cfg.seconds, cfg.height, roll, pitch, cfg.noise_deg, cfg.seed)
-        elif cfg.engine == "mujoco":
-            d = drop(policy, cfg, roll, pitch)
+            d = bullet.drop(
+                policy, cfg.trials, cfg.seconds, cfg.height, roll, pitch, cfg.noise_deg, cfg.seed, bar.tick
+            )
         else:
-            raise ValueError(f"unknown engine {cfg.engine!r}: choose mujoco or bullet")
+            d = drop(policy, cfg, roll, pitch, bar.tick)
         traces[name] = d
         result[name] = d["success"]
         result[f"{name}_trunk_touched"] = d["trunk_touched"]
-        if progress:
-            progress(f"{name}: {d['successes']} of {cfg.trials} landed on their feet")
+        bar(f"{name}: {d['successes']} of {cfg.trials} landed on their feet")
+    bar.close()
     result["config"] = asdict(cfg)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(result, indent=2))
     if cfg.engine == "mujoco":
         _plot(traces, out / "righting.png", policy)
+        np.savez_compressed(
+            out / "traces.npz",
+            dt=traces[next(iter(CASES))]["dt"],
+            **{f"{n}_{k}": d[k] if k != "roll_deg" and k != "roll_rate" else d[k][:, 0]
+               for n, d in traces.items() for k in ("roll_deg", "roll_rate", "spine")},
+        )  # fmt: skip
+        if cfg.video:
+            from scheetah.eval.rollout import video
+
+            video(policy.robot, np.concatenate([d["qpos"] for d in traces.values()]), out / "righting.mp4",
+                  follow_height=True)  # fmt: skip
     return result
 
 

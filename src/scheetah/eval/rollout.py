@@ -57,7 +57,8 @@ def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, 
     return LocomotionEnv(cfg)
 
 
-def run(policy: Policy, env: LocomotionEnv, seconds: float) -> Trace:
+def run(policy: Policy, env: LocomotionEnv, seconds: float, tick=None) -> Trace:
+    """``seconds`` of the policy in ``env``; ``tick(dt)`` after every control step (a progress bar)."""
     steps = int(round(seconds / env.dt))
     obs = env.get_observations()
     rows: dict[str, list] = {
@@ -77,6 +78,8 @@ def run(policy: Policy, env: LocomotionEnv, seconds: float) -> Trace:
         rows["joint_pos"].append(s.joint_pos.numpy().copy())
         rows["contact"].append(np.swapaxes(env._last_rec[:, :, env.sim.foot_found] > 0, 0, 1))
         rows["qpos"].append(np.array(env.sim.qpos[0]))
+        if tick:
+            tick(env.dt)
     arrays = {k: np.stack(v) for k, v in rows.items()}
     arrays["contact"] = np.concatenate(rows["contact"], axis=0)
     return Trace(t=np.arange(1, steps + 1) * env.dt, fell=fell, physics_dt=env.physics_dt, **arrays)
@@ -92,10 +95,10 @@ def to_jsonable(obj):
     return obj
 
 
-def video(
-    robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, width: int = 480, height: int = 360
-):
-    """An MP4 of one robot's recorded states (MuJoCo renderer, camera following the base)."""
+def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, width: int = 480,
+          height: int = 360, follow_height: bool = False):  # fmt: skip
+    """An MP4 of one robot's recorded states (MuJoCo renderer, camera following the base; also its
+    height with ``follow_height``, for drops)."""
     import imageio.v3 as iio
     import mujoco
 
@@ -111,7 +114,8 @@ def video(
         for q in qpos[::every]:
             data.qpos[:] = q
             mujoco.mj_forward(model, data)
-            cam.lookat[:] = (data.qpos[0] - 0.15, data.qpos[1], 0.3)
+            z = max(0.3, float(data.qpos[2])) if follow_height else 0.3
+            cam.lookat[:] = (data.qpos[0] - 0.15, data.qpos[1], z)
             renderer.update_scene(data, camera=cam)
             frames.append(renderer.render().copy())
     iio.imwrite(path, np.stack(frames), plugin="FFMPEG", fps=fps, codec="libx264", macro_block_size=1)

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from scheetah.eval.gait import analyse, diagram
+from scheetah.eval.progress import start
 from scheetah.eval.rollout import Trace, eval_env, run
 from scheetah.policy import Policy
 
@@ -101,20 +102,26 @@ def top_speeds(achieved: np.ndarray, ok: np.ndarray) -> np.ndarray:
 
 
 def rollout(policy: Policy, engine: str, trials: int, seconds: float, vx: float, vy: float, wz: float,
-            accel: float, seed: int) -> Trace:  # fmt: skip
+            accel: float, seed: int, tick=None) -> Trace:  # fmt: skip
     """Trials under a ramped command in the chosen engine."""
     if engine == "bullet":
         from scheetah.eval import bullet
 
-        return bullet.run(policy, trials, seconds, vx, vy, wz, accel, seed)
+        return bullet.run(policy, trials, seconds, vx, vy, wz, accel, seed, tick)
     if engine != "mujoco":
         raise ValueError(f"unknown engine {engine!r}: choose mujoco or bullet")
-    return run(policy, eval_env(policy, trials, seconds, vx, vy, wz, accel, seed), seconds)
+    return run(policy, eval_env(policy, trials, seconds, vx, vy, wz, accel, seed), seconds, tick)
 
 
-def _target_run(policy: Policy, cfg: SpeedConfig, target: float) -> tuple[Trace, dict]:
+def targets(cfg) -> list[float]:
+    """Every target a sweep may try (it stops at the first no trial holds)."""
+    n = int(np.floor((cfg.max_target - cfg.start) / cfg.step + 1e-9)) + 1
+    return [cfg.start + i * cfg.step for i in range(max(n, 0))]
+
+
+def _target_run(policy: Policy, cfg: SpeedConfig, target: float, tick=None) -> tuple[Trace, dict]:
     seconds = target / cfg.accel + cfg.hold_s
-    trace = rollout(policy, cfg.engine, cfg.trials, seconds, target, 0.0, 0.0, cfg.accel, cfg.seed)
+    trace = rollout(policy, cfg.engine, cfg.trials, seconds, target, 0.0, 0.0, cfg.accel, cfg.seed, tick)
     n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
     v = trace.v_world[-n:, :, 0]  # robots start facing +x
     mean, std = window_stats(v)
@@ -126,18 +133,17 @@ def evaluate(cfg: SpeedConfig, progress=None) -> dict:
     policy = Policy(Path(cfg.policy))
     names = policy.joint_order
     rows, traces = [], []
-    target = cfg.start
-    while target <= cfg.max_target + 1e-9:
-        trace, row = _target_run(policy, cfg, target)
+    bar = start(progress, f"speed {policy.robot}", sum(t / cfg.accel + cfg.hold_s for t in targets(cfg)))
+    for target in targets(cfg):
+        trace, row = _target_run(policy, cfg, target, bar.tick)
         rows.append(row)
         traces.append(trace)
-        if progress:
-            progress(f"target {target:.1f} m/s: held by {int(row['held'].sum())} of {cfg.trials}")
+        bar(f"target {target:.1f} m/s: held by {int(row['held'].sum())} of {cfg.trials}")
         if not row["held"].any():
             break
         if saturated([float(r["achieved"].mean()) for r in rows]):
             break  # two targets in a row gained nothing: the policy's speed has saturated
-        target += cfg.step
+    bar.close()
     achieved = np.stack([r["achieved"] for r in rows])
     ok = np.stack([r["held"] for r in rows])
     tops = top_speeds(achieved, ok)

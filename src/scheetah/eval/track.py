@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from scheetah.eval.gait import analyse
+from scheetah.eval.progress import start
 from scheetah.eval.rollout import eval_env, run
 from scheetah.policy import Policy
 
@@ -51,7 +52,9 @@ class TrackConfig:
 def evaluate(cfg: TrackConfig, progress=None) -> dict:
     policy = Policy(Path(cfg.policy))
     env = eval_env(policy, cfg.robots, cfg.seconds, cfg.vx, cfg.vy, cfg.wz, cfg.accel, cfg.seed)
-    trace = run(policy, env, cfg.seconds)
+    bar = start(progress, f"track {policy.robot}", cfg.seconds)
+    trace = run(policy, env, cfg.seconds, bar.tick)
+    bar.close()
     half = len(trace.t) // 2
     vx, wz = trace.vx[half:], trace.wz[half:]
     result = {

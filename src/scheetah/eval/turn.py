@@ -16,7 +16,17 @@ from pathlib import Path
 
 import numpy as np
 
-from scheetah.eval.speed import SPINE, held, rollout, saturated, sweep_problem, top_speeds, window_stats
+from scheetah.eval.progress import Progress, start
+from scheetah.eval.speed import (
+    SPINE,
+    held,
+    rollout,
+    saturated,
+    sweep_problem,
+    targets,
+    top_speeds,
+    window_stats,
+)
 from scheetah.policy import Policy
 
 
@@ -56,19 +66,23 @@ class TurnConfig:
         return sweep_problem(self)
 
 
-def sweep(policy: Policy, cfg: TurnConfig, vx: float, progress=None) -> dict:
+def _seconds(cfg: TurnConfig, vx: float, target: float) -> float:
+    return max(target, vx) / cfg.accel + cfg.hold_s
+
+
+def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
     rows, last = [], None
-    target = cfg.start
     names = policy.joint_order
-    while target <= cfg.max_target + 1e-9:
-        seconds = max(target, vx) / cfg.accel + cfg.hold_s
-        trace = rollout(policy, cfg.engine, cfg.trials, seconds, vx, 0.0, target, cfg.accel, cfg.seed)
+    for target in targets(cfg):
+        seconds = _seconds(cfg, vx, target)
+        trace = rollout(
+            policy, cfg.engine, cfg.trials, seconds, vx, 0.0, target, cfg.accel, cfg.seed, bar.tick
+        )
         n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
         mean, std = window_stats(trace.wz[-n:])
         ok = held(mean, std, trace.fell, trace.upright[-n:].min(0))
         rows.append({"target": target, "achieved": mean, "held": ok})
-        if progress:
-            progress(f"v_x {vx:.1f}, ω {target:.1f} rad/s: held by {int(ok.sum())} of {cfg.trials}")
+        bar(f"v_x {vx:.1f}, ω {target:.1f} rad/s: held by {int(ok.sum())} of {cfg.trials}")
         if ok.sum() * 2 >= cfg.trials:
             spine = {j: [float(np.median(trace.joint_pos[-n:, ok, names.index(j)].min(0))),
                          float(np.median(trace.joint_pos[-n:, ok, names.index(j)].max(0)))]
@@ -79,22 +93,25 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, progress=None) -> dict:
                 "t": trace.t,
                 "wz": trace.wz,
                 "cmd": trace.command,
+                "qpos": trace.qpos,
             }
         if not ok.any():
             break
         if saturated([float(r["achieved"].mean()) for r in rows]):
             break  # saturated
-        target += cfg.step
     tops = top_speeds(np.stack([r["achieved"] for r in rows]), np.stack([r["held"] for r in rows]))
     return {"max_yaw_rate": float(np.median(tops)), "trials": tops.tolist(), "targets": rows, "last": last}
 
 
 def evaluate(cfg: TurnConfig, progress=None) -> dict:
     policy = Policy(Path(cfg.policy))
+    total = sum(_seconds(cfg, vx, t) for vx in (0.0, cfg.moving_vx) for t in targets(cfg))
+    bar = start(progress, f"turn {policy.robot}", total)
     cases = {
-        "in_place": sweep(policy, cfg, 0.0, progress),
-        "moving": sweep(policy, cfg, cfg.moving_vx, progress),
+        "in_place": sweep(policy, cfg, 0.0, bar),
+        "moving": sweep(policy, cfg, cfg.moving_vx, bar),
     }
+    bar.close()
     result: dict = {"policy": str(policy.folder), "robot": policy.robot, "engine": cfg.engine}
     for name, c in cases.items():
         result[name] = c["max_yaw_rate"]

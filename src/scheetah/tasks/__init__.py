@@ -28,6 +28,10 @@ class TaskConfig:
     """PPO iterations (each num_envs x num_steps_per_env samples)."""
     env: EnvConfig = field(default_factory=EnvConfig)
     ppo: PPOConfig = field(default_factory=PPOConfig)
+    init_from: str = ""
+    """Checkpoint of the same robot whose networks (and observation normaliser) start this run: a
+    warm start from an easier task. Empty: random initial networks. Optimizer, curriculum and
+    iteration count start fresh."""
 
 
 def run_rewards() -> dict[str, R.RewardTerm]:

@@ -210,9 +210,9 @@ def policy_description(env: LocomotionEnv, task: str) -> dict:
     }
 
 
-def export(runner: Runner, out: Path) -> Path:
+def export(runner: Runner, out: Path, checkpoint: str | None = None) -> Path:
     """``policy.onnx`` (one self-contained file, observation normaliser included, any batch size)
-    and ``policy.json`` describing how to feed it."""
+    and ``policy.json`` describing how to feed it (and which checkpoint it came from)."""
     import logging
     import warnings
 
@@ -233,10 +233,66 @@ def export(runner: Runner, out: Path) -> Path:
             opset_version=18,
             dynamo=False,  # the TorchScript exporter: one file, a dynamic batch axis
         )
-    (out / "policy.json").write_text(
-        json.dumps(policy_description(runner.env, runner.task_cfg.task), indent=2)
-    )
+    desc = policy_description(runner.env, runner.task_cfg.task)
+    desc["checkpoint"] = checkpoint or f"model_{runner.current_learning_iteration}.pt"
+    desc["iteration"] = int(CHECKPOINT.search(desc["checkpoint"]).group(1))
+    tmp = out / f"policy.json.tmp{os.getpid()}"
+    tmp.write_text(json.dumps(desc, indent=2))
+    os.replace(tmp, out / "policy.json")
     return out
+
+
+def load_run_config(run_dir: Path) -> TaskConfig:
+    """The run's ``config.json``, or a one-line :class:`TrainError`."""
+    cfg_file = run_dir / "config.json"
+    if not cfg_file.is_file():
+        raise TrainError(f"{run_dir}: no config.json there (not a run directory)")
+    try:
+        return config_from_dict(json.loads(cfg_file.read_text()))
+    except (json.JSONDecodeError, KeyError, TypeError) as exc:
+        raise TrainError(f"{run_dir}: config.json is unreadable ({exc})") from None
+
+
+def export_checkpoint(run_dir: Path, checkpoint: Path | None = None, out: Path | None = None) -> Path:
+    """Export one checkpoint of a run (default: its newest) to ``out`` (default: RUN_DIR/exported)."""
+    cfg = load_run_config(run_dir)
+    checkpoint = checkpoint or newest_checkpoint(run_dir)
+    if checkpoint is None or not checkpoint.is_file():
+        raise TrainError(f"{run_dir}: no checkpoint (model_*.pt) to export")
+    if not CHECKPOINT.search(checkpoint.name):
+        raise TrainError(f"{checkpoint}: checkpoints are named model_<iteration>.pt")
+    cfg.env.num_envs, cfg.env.threads, cfg.init_from = 1, 1, ""
+    runner = Runner(LocomotionEnv(cfg.env), cfg, log_dir=None)
+    runner.restore(checkpoint)
+    return export(runner, out or run_dir / "exported", checkpoint.name)
+
+
+def load_init(path: Path, robot: str) -> tuple[Path, dict]:
+    """The checkpoint ``init_from`` names (a run directory means its newest), checked to be a
+    readable checkpoint of ``robot``."""
+    if path.is_dir():
+        found = newest_checkpoint(path)
+        if found is None:
+            raise TrainError(f"--init-from {path}: no checkpoint (model_*.pt) in it")
+        path = found
+    try:
+        loaded = torch.load(str(path), weights_only=False, map_location="cpu")
+        infos = loaded.get("infos") or {}
+    except Exception as exc:  # noqa: BLE001 - the user's file
+        raise TrainError(f"--init-from {path}: cannot read it ({type(exc).__name__})") from None
+    if infos.get("robot") not in (None, robot):
+        raise TrainError(f"--init-from {path} is a checkpoint of --robot {infos['robot']}, not {robot}")
+    return path, loaded
+
+
+def warm_start(runner: Runner, path: Path) -> None:
+    """Start ``runner``'s networks from another run's checkpoint of the same robot (``init_from``)."""
+    env: LocomotionEnv = runner.env  # type: ignore[assignment]
+    path, loaded = load_init(path, env.cfg.robot)
+    try:
+        runner.alg.load(loaded, {"actor": True, "critic": True}, True)
+    except Exception as exc:  # noqa: BLE001
+        raise TrainError(f"init_from {path} does not fit this run: {type(exc).__name__}") from None
 
 
 # --- the loop -------------------------------------------------------------------------------------
@@ -264,9 +320,13 @@ def train(cfg: TaskConfig, run_dir: Path, resume: bool = False, show_progress: b
         start = runner.current_learning_iteration
         if rank == 0:
             print(f"resuming from {ckpt.name}: iteration {start} of {cfg.iterations}", flush=True)
+    elif cfg.init_from:
+        warm_start(runner, Path(cfg.init_from))
+        if rank == 0:
+            print(f"networks start from {cfg.init_from}", flush=True)
     remaining = cfg.iterations - start
     if remaining <= 0:
-        return export(runner, run_dir / "exported")
+        return export(runner, run_dir / "exported", ckpt.name if resume else None)
 
     bar = tqdm(
         total=cfg.iterations,
