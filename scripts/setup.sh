@@ -5,9 +5,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# 1. System libraries: MuJoCo's offscreen renderer needs EGL with Mesa's software driver.
+# 1. System libraries: MuJoCo's offscreen renderer needs EGL with Mesa's software driver; the
+#    viewer of `scheetah play` is tested on a virtual display (Xvfb).
 missing=()
-for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri libglvnd0; do
+for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri libglvnd0 xvfb xauth; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
 done
 if ((${#missing[@]})); then

@@ -217,3 +217,32 @@ def test_eval_draws_a_progress_bar_in_simulated_seconds(zero_policy, tmp_path):
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr[-1500:]
     assert "track spine: 100%" in proc.stderr and "1/1 s simulated" in proc.stderr
+
+
+def test_play_keys_step_the_command():
+    from scheetah.play import key_command
+
+    c = np.array([1.0, 0.0, 0.0])
+    c = key_command(c, 265)  # up
+    assert c.tolist() == [1.5, 0.0, 0.0]
+    c = key_command(key_command(c, 263), 263)  # left twice: turn left, positive yaw rate
+    assert c.tolist() == [1.5, 0.0, 1.0]
+    assert key_command(c, 65).tolist() == [1.5, 0.0, 1.0]  # other keys do nothing
+    assert key_command(c, 32).tolist() == [0.0, 0.0, 0.0]  # space stops
+
+
+@pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="no Xvfb (scripts/setup.sh installs it)")
+def test_play_opens_the_viewer_on_a_display(zero_policy, tmp_path):
+    """With a display, `play` runs the policy in MuJoCo's viewer (GLFW), and exits cleanly."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        ["xvfb-run", "-a", "-s", "-screen 0 800x600x24", sys.executable, "-m", "scheetah.cli", "play",
+         "--policy", str(zero_policy), "--viewer-seconds", "2"],
+        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-1500:]
+    steps = int(proc.stdout.split("viewer closed after ")[1].split()[0])
+    assert steps > 10  # it ran (real time is 100 steps in 2 s; a loaded CPU gives fewer)
+    assert not list(tmp_path.glob("out/play/*.mp4"))  # the viewer, not the video

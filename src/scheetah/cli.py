@@ -197,7 +197,12 @@ def _cmd_play(args: argparse.Namespace) -> int:
         raise UserError("--seconds must be positive")
     try:
         if has_display() and not cfg.record:
-            interactive(cfg)
+            print(f"viewer closed after {interactive(cfg)} control steps", flush=True)
+            sys.stderr.flush()
+            # GLFW, Mesa and the physics thread pool can crash while the interpreter tears them down
+            # (seen under Xvfb: a segfault or a mutex assertion after the viewer closed): nothing is
+            # left to save, so leave without the teardown
+            os._exit(0)
         else:
             print(f"video: {record(cfg)}")
     except PolicyError as exc:
@@ -499,7 +504,19 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _viewer_gl(argv: list[str]) -> None:
+    """`scheetah play` with a display opens MuJoCo's GLFW viewer: rendering must then not be set to
+    EGL (the default for offscreen use), or the process crashes on exit. It has to be chosen before
+    the parser's imports load mujoco."""
+    from scheetah.play import has_display
+
+    if argv[:1] == ["play"] and "--record" not in argv and has_display():
+        os.environ["MUJOCO_GL"] = "glfw"
+        os.environ.pop("PYOPENGL_PLATFORM", None)
+
+
 def main(argv: list[str] | None = None) -> int:
+    _viewer_gl(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -9,10 +9,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import torch
-
-from scheetah.eval.rollout import eval_env, run
-from scheetah.policy import Policy
 
 
 @dataclass
@@ -33,6 +29,8 @@ class PlayConfig:
     """Folder for the video."""
     record: bool = False
     """Record a video even when a display exists."""
+    viewer_seconds: float = 0.0
+    """Close the viewer after this many seconds (0: when its window is closed)."""
 
 
 def has_display() -> bool:
@@ -42,6 +40,9 @@ def has_display() -> bool:
 def record(cfg: PlayConfig, width: int = 640, height: int = 480, fps: int = 50) -> Path:
     import imageio.v3 as iio
     import mujoco
+
+    from scheetah.eval.rollout import eval_env, run
+    from scheetah.policy import Policy
 
     policy = Policy(Path(cfg.policy))
     env = eval_env(policy, 1, cfg.seconds, cfg.vx, cfg.vy, cfg.wz, accel=2.0, threads=1)
@@ -66,30 +67,56 @@ def record(cfg: PlayConfig, width: int = 640, height: int = 480, fps: int = 50) 
     return path
 
 
-def interactive(cfg: PlayConfig) -> None:  # pragma: no cover - needs a display
+ARROWS = {265: (0, 0.5), 264: (0, -0.5), 263: (2, 0.5), 262: (2, -0.5)}
+"""GLFW key codes of the arrows: (command index, step). Up/down change v_x by 0.5 m/s, left/right
+the yaw rate by 0.5 rad/s (left turns left: positive ω_z)."""
+SPACE = 32
+
+
+def key_command(command: np.ndarray, key: int) -> np.ndarray:
+    """The command after a key press: arrows step it, space stops, other keys leave it."""
+    command = command.copy()
+    if key == SPACE:
+        command[:] = 0.0
+    elif key in ARROWS:
+        i, step = ARROWS[key]
+        command[i] += step
+    return command
+
+
+def interactive(cfg: PlayConfig) -> int:
+    """MuJoCo's passive viewer at real time, the keyboard driving the command; returns the
+    control steps run."""
     import mujoco
     import mujoco.viewer
+    import torch
+
+    from scheetah.eval.rollout import eval_env
+    from scheetah.policy import Policy
 
     policy = Policy(Path(cfg.policy))
     env = eval_env(policy, 1, 3600.0, cfg.vx, cfg.vy, cfg.wz, accel=2.0, threads=1)
     command = np.array([cfg.vx, cfg.vy, cfg.wz])
-    keys = {265: (0, 0.5), 264: (0, -0.5), 263: (2, 0.5), 262: (2, -0.5)}  # GLFW arrow keys
 
     def on_key(key: int) -> None:
-        if key == 32:
-            command[:] = 0.0
-        elif key in keys:
-            i, step = keys[key]
-            command[i] += step
+        command[:] = key_command(command, key)
         env.command_target[:] = torch.from_numpy(command).float()
+        print(f"command: v_x {command[0]:.1f} m/s, ω_z {command[2]:.1f} rad/s", flush=True)
 
     data = mujoco.MjData(env.sim.model)
     obs = env.get_observations()
+    steps, t0 = 0, time.time()
     with mujoco.viewer.launch_passive(env.sim.model, data, key_callback=on_key) as viewer:
-        while viewer.is_running():
+        viewer.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+        viewer.cam.trackbodyid = 1
+        viewer.cam.distance = 2.4
+        while viewer.is_running() and not (cfg.viewer_seconds and time.time() - t0 > cfg.viewer_seconds):
             start = time.time()
             obs, *_ = env.step(torch.from_numpy(policy(obs["policy"].numpy())))
-            data.qpos[:] = env.sim.qpos[0]
-            mujoco.mj_forward(env.sim.model, data)
+            steps += 1
+            with viewer.lock():
+                data.qpos[:] = env.sim.qpos[0]
+                mujoco.mj_forward(env.sim.model, data)
             viewer.sync()
             time.sleep(max(0.0, env.dt - (time.time() - start)))
+    return steps

@@ -262,7 +262,8 @@ def export_checkpoint(run_dir: Path, checkpoint: Path | None = None, out: Path |
     if not CHECKPOINT.search(checkpoint.name):
         raise TrainError(f"{checkpoint}: checkpoints are named model_<iteration>.pt")
     cfg.env.num_envs, cfg.env.threads, cfg.init_from = 1, 1, ""
-    runner = Runner(LocomotionEnv(cfg.env), cfg, log_dir=None)
+    with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the networks
+        runner = Runner(LocomotionEnv(cfg.env), cfg, log_dir=None)
     runner.restore(checkpoint)
     return export(runner, out or run_dir / "exported", checkpoint.name)
 
