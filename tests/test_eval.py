@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -246,3 +247,18 @@ def test_play_opens_the_viewer_on_a_display(zero_policy, tmp_path):
     steps = int(proc.stdout.split("viewer closed after ")[1].split()[0])
     assert steps > 10  # it ran (real time is 100 steps in 2 s; a loaded CPU gives fewer)
     assert not list(tmp_path.glob("out/play/*.mp4"))  # the viewer, not the video
+
+
+def test_robot_picks_the_shipped_policy_and_is_checked(zero_policy, tmp_path, monkeypatch):
+    from scheetah.policy import resolve
+
+    shipped = tmp_path / "policies" / "gallop-spine"
+    shutil.copytree(zero_policy, shipped)
+    monkeypatch.chdir(tmp_path)
+    assert resolve("", "", "gallop").folder == Path("policies/gallop-spine")  # the default robot: spine
+    with pytest.raises(PolicyError, match="gallop-rigid"):
+        resolve("", "rigid", "gallop")  # nothing shipped for it
+    with pytest.raises(PolicyError, match="for --robot spine, not rigid"):
+        resolve(str(zero_policy), "rigid", "gallop")
+    with pytest.raises(PolicyError, match="tripod"):
+        resolve(str(zero_policy), "tripod", "gallop")

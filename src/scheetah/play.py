@@ -15,8 +15,12 @@ import numpy as np
 class PlayConfig:
     """Watch a policy."""
 
-    policy: str = "policies/gallop-spine"
-    """Policy folder (policy.onnx + policy.json) or a run directory."""
+    policy: str = ""
+    """Policy folder (policy.onnx + policy.json) or a run directory; empty: the shipped
+    policies/gallop-<robot>/."""
+    robot: str = ""
+    """Robot variant, spine or rigid: picks the shipped policy when --policy is empty (default
+    spine) and must match the policy's otherwise."""
     vx: float = 1.0
     """Forward velocity command, m/s (the starting one in the viewer)."""
     vy: float = 0.0
@@ -42,9 +46,9 @@ def record(cfg: PlayConfig, width: int = 640, height: int = 480, fps: int = 50) 
     import mujoco
 
     from scheetah.eval.rollout import eval_env, run
-    from scheetah.policy import Policy
+    from scheetah.policy import resolve
 
-    policy = Policy(Path(cfg.policy))
+    policy = resolve(cfg.policy, cfg.robot, "gallop")
     env = eval_env(policy, 1, cfg.seconds, cfg.vx, cfg.vy, cfg.wz, accel=2.0, threads=1)
     trace = run(policy, env, cfg.seconds)
     model = env.sim.model
@@ -92,9 +96,9 @@ def interactive(cfg: PlayConfig) -> int:
     import torch
 
     from scheetah.eval.rollout import eval_env
-    from scheetah.policy import Policy
+    from scheetah.policy import resolve
 
-    policy = Policy(Path(cfg.policy))
+    policy = resolve(cfg.policy, cfg.robot, "gallop")
     env = eval_env(policy, 1, 3600.0, cfg.vx, cfg.vy, cfg.wz, accel=2.0, threads=1)
     command = np.array([cfg.vx, cfg.vy, cfg.wz])
 

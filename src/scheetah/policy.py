@@ -38,6 +38,17 @@ def exported_run(run_dir: Path) -> Path:
     return exported
 
 
+def resolve(policy: str, robot: str, task: str, policies: str = "policies") -> Policy:
+    """The policy an experiment runs: ``policy`` (a folder or run directory) checked against
+    ``robot`` when both are given, else the shipped ``policies/<task>-<robot>/`` (robot default
+    spine)."""
+    if robot and robot not in spec.VARIANTS:
+        raise PolicyError(f"--robot {robot!r}: choose one of {', '.join(spec.VARIANTS)}")
+    if policy:
+        return Policy(Path(policy), robot=robot or None)
+    return Policy(Path(policies) / f"{task}-{robot or 'spine'}")
+
+
 class Policy:
     """A policy as a program outside this project would run it: ONNX Runtime and its JSON."""
 

@@ -21,7 +21,7 @@ import torch
 from scheetah.eval.progress import start
 from scheetah.eval.rollout import eval_env
 from scheetah.mdp.math import quat_rotate
-from scheetah.policy import Policy
+from scheetah.policy import Policy, resolve
 
 RADIUS, STRAIGHT = 1.0, 4.0
 
@@ -107,8 +107,12 @@ def path_error(xy: np.ndarray) -> float:
 class Figure8Config:
     """The figure-8 experiment."""
 
-    policy: str = "policies/turn-spine"
-    """Policy folder (policy.onnx + policy.json) or a run directory."""
+    policy: str = ""
+    """Policy folder (policy.onnx + policy.json) or a run directory; empty: the shipped
+    policies/turn-<robot>/."""
+    robot: str = ""
+    """Robot variant, spine or rigid: picks the shipped policy when --policy is empty (default
+    spine) and must match the policy's otherwise."""
     speeds: str = "1.0,1.5,2.0,2.5"
     """Forward commands, m/s, comma-separated."""
     gain: float = 3.0
@@ -199,7 +203,7 @@ def lap(policy: Policy, cfg: Figure8Config, vx: float, tick=None) -> dict:
 
 
 def evaluate(cfg: Figure8Config, progress=None) -> dict:
-    policy = Policy(Path(cfg.policy))
+    policy = resolve(cfg.policy, cfg.robot, "turn")
     result: dict = {"policy": str(policy.folder), "robot": policy.robot}
     laps = {}
     speeds = [float(v) for v in cfg.speeds.split(",")]

@@ -61,6 +61,11 @@ class AllConfig:
 
     policies: str = "policies"
     """Folder holding <task>-<robot>/ policy folders."""
+    policy: str = ""
+    """One policy folder or run directory to run every experiment on, in place of the shipped ones
+    (it fills its robot's column of the report)."""
+    robot: str = ""
+    """Only this robot variant, spine or rigid; empty: both."""
     out: str = "out/eval"
     """Folder for <experiment>-<robot>/results.json, the plots and report.md."""
     trials: int = 0
@@ -83,8 +88,15 @@ def run_all(cfg: AllConfig, progress=print, bar: bool = False) -> Path:
         "figure8": (figure8.Figure8Config, figure8.evaluate, 2),
         "righting": (righting.RightingConfig, righting.evaluate, 100),
     }
+    from scheetah.policy import Policy, PolicyError
+
     out = Path(cfg.out)
     results: dict = {}
+    if cfg.robot not in ("", "spine", "rigid"):
+        raise PolicyError(f"--robot {cfg.robot!r}: choose spine or rigid")
+    robots = [cfg.robot] if cfg.robot else ["spine", "rigid"]
+    if cfg.policy:
+        robots = [Policy(Path(cfg.policy), robot=cfg.robot or None).robot]
     engines = [e.strip() for e in cfg.engines.split(",") if e.strip()]
     for engine in engines:
         if engine not in ("mujoco", "bullet"):
@@ -96,10 +108,10 @@ def run_all(cfg: AllConfig, progress=print, bar: bool = False) -> Path:
         for engine in engines:
             if engine == "bullet" and experiment == "figure8":
                 continue  # the paper's figure-8 is MuJoCo only
-            for robot in ("spine", "rigid"):
-                folder = Path(cfg.policies) / f"{TASK_OF[experiment]}-{robot}"
+            for robot in robots:
+                folder = Path(cfg.policy or Path(cfg.policies) / f"{TASK_OF[experiment]}-{robot}")
                 key = f"{experiment}-{robot}" + ("-bullet" if engine == "bullet" else "")
-                if not (folder / "policy.onnx").exists():
+                if not cfg.policy and not (folder / "policy.onnx").exists():
                     results[key] = None
                     progress(f"{key}: no policy at {folder}")
                     continue

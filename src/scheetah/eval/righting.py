@@ -21,7 +21,7 @@ from scheetah.envs.config import DomainRandConfig, EnvConfig
 from scheetah.envs.locomotion import LocomotionEnv
 from scheetah.eval.progress import start
 from scheetah.mdp.commands import CommandConfig
-from scheetah.policy import Policy
+from scheetah.policy import Policy, resolve
 from scheetah.robot import spec
 
 CASES = {"pitch90": (0.0, 90.0), "roll135_pitch45": (135.0, 45.0), "roll180": (180.0, 0.0)}
@@ -33,8 +33,12 @@ TRUNK = [spec.CONTACT_GEOMS.index(g) for g in ("trunk_front", "yaw_link", "pitch
 class RightingConfig:
     """The self-righting experiment."""
 
-    policy: str = "policies/righting-spine"
-    """Policy folder (policy.onnx + policy.json) or a run directory."""
+    policy: str = ""
+    """Policy folder (policy.onnx + policy.json) or a run directory; empty: the shipped
+    policies/righting-<robot>/."""
+    robot: str = ""
+    """Robot variant, spine or rigid: picks the shipped policy when --policy is empty (default
+    spine) and must match the policy's otherwise."""
     trials: int = 100
     """Drops per orientation."""
     height: float = 2.0
@@ -106,7 +110,7 @@ def drop(policy: Policy, cfg: RightingConfig, roll: float, pitch: float, tick=No
 
 
 def evaluate(cfg: RightingConfig, progress=None) -> dict:
-    policy = Policy(Path(cfg.policy))
+    policy = resolve(cfg.policy, cfg.robot, "righting")
     result: dict = {
         "policy": str(policy.folder),
         "robot": policy.robot,

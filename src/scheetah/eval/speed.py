@@ -23,7 +23,7 @@ import numpy as np
 from scheetah.eval.gait import analyse, diagram
 from scheetah.eval.progress import start
 from scheetah.eval.rollout import Trace, eval_env, run
-from scheetah.policy import Policy
+from scheetah.policy import Policy, resolve
 
 SPINE = ("yaw_spine", "pitch_spine", "roll_spine")
 
@@ -32,8 +32,12 @@ SPINE = ("yaw_spine", "pitch_spine", "roll_spine")
 class SpeedConfig:
     """The top-speed experiment."""
 
-    policy: str = "policies/gallop-spine"
-    """Policy folder (policy.onnx + policy.json) or a run directory."""
+    policy: str = ""
+    """Policy folder (policy.onnx + policy.json) or a run directory; empty: the shipped
+    policies/gallop-<robot>/."""
+    robot: str = ""
+    """Robot variant, spine or rigid: picks the shipped policy when --policy is empty (default
+    spine) and must match the policy's otherwise."""
     trials: int = 8
     """Robots per target, each its own trial."""
     start: float = 1.0
@@ -130,7 +134,7 @@ def _target_run(policy: Policy, cfg: SpeedConfig, target: float, tick=None) -> t
 
 
 def evaluate(cfg: SpeedConfig, progress=None) -> dict:
-    policy = Policy(Path(cfg.policy))
+    policy = resolve(cfg.policy, cfg.robot, "gallop")
     names = policy.joint_order
     rows, traces = [], []
     bar = start(progress, f"speed {policy.robot}", sum(t / cfg.accel + cfg.hold_s for t in targets(cfg)))

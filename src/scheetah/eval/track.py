@@ -16,15 +16,19 @@ import numpy as np
 from scheetah.eval.gait import analyse
 from scheetah.eval.progress import start
 from scheetah.eval.rollout import eval_env, run
-from scheetah.policy import Policy
+from scheetah.policy import resolve
 
 
 @dataclass
 class TrackConfig:
     """A velocity-tracking check."""
 
-    policy: str = "policies/gallop-spine"
-    """Policy folder (policy.onnx + policy.json) or a run directory."""
+    policy: str = ""
+    """Policy folder (policy.onnx + policy.json) or a run directory; empty: the shipped
+    policies/gallop-<robot>/."""
+    robot: str = ""
+    """Robot variant, spine or rigid: picks the shipped policy when --policy is empty (default
+    spine) and must match the policy's otherwise."""
     vx: float = 2.0
     """Commanded forward velocity, m/s."""
     vy: float = 0.0
@@ -50,7 +54,7 @@ class TrackConfig:
 
 
 def evaluate(cfg: TrackConfig, progress=None) -> dict:
-    policy = Policy(Path(cfg.policy))
+    policy = resolve(cfg.policy, cfg.robot, "gallop")
     env = eval_env(policy, cfg.robots, cfg.seconds, cfg.vx, cfg.vy, cfg.wz, cfg.accel, cfg.seed)
     bar = start(progress, f"track {policy.robot}", cfg.seconds)
     trace = run(policy, env, cfg.seconds, bar.tick)

@@ -27,15 +27,19 @@ from scheetah.eval.speed import (
     top_speeds,
     window_stats,
 )
-from scheetah.policy import Policy
+from scheetah.policy import Policy, resolve
 
 
 @dataclass
 class TurnConfig:
     """The turning experiment."""
 
-    policy: str = "policies/turn-spine"
-    """Policy folder (policy.onnx + policy.json) or a run directory."""
+    policy: str = ""
+    """Policy folder (policy.onnx + policy.json) or a run directory; empty: the shipped
+    policies/turn-<robot>/."""
+    robot: str = ""
+    """Robot variant, spine or rigid: picks the shipped policy when --policy is empty (default
+    spine) and must match the policy's otherwise."""
     trials: int = 8
     """Robots per target, each its own trial."""
     start: float = 1.0
@@ -104,7 +108,7 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
 
 
 def evaluate(cfg: TurnConfig, progress=None) -> dict:
-    policy = Policy(Path(cfg.policy))
+    policy = resolve(cfg.policy, cfg.robot, "turn")
     total = sum(_seconds(cfg, vx, t) for vx in (0.0, cfg.moving_vx) for t in targets(cfg))
     bar = start(progress, f"turn {policy.robot}", total)
     cases = {
