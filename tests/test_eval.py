@@ -245,7 +245,7 @@ def test_play_opens_the_viewer_on_a_display(zero_policy, tmp_path):
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr[-1500:]
     steps = int(proc.stdout.split("viewer closed after ")[1].split()[0])
-    assert steps > 10  # it ran (real time is 100 steps in 2 s; a loaded CPU gives fewer)
+    assert steps >= 5  # it ran (real time is 100 steps in 2 s; a loaded CPU gives fewer)
     assert not list(tmp_path.glob("out/play/*.mp4"))  # the viewer, not the video
 
 

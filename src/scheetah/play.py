@@ -109,8 +109,9 @@ def interactive(cfg: PlayConfig) -> int:
 
     data = mujoco.MjData(env.sim.model)
     obs = env.get_observations()
-    steps, t0 = 0, time.time()
+    steps = 0
     with mujoco.viewer.launch_passive(env.sim.model, data, key_callback=on_key) as viewer:
+        t0 = time.time()  # the window is up: --viewer-seconds counts from here
         viewer.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
         viewer.cam.trackbodyid = 1
         viewer.cam.distance = 2.4
