@@ -98,10 +98,11 @@ def test_speed_metrics_on_known_answers():
     m, s = window_stats(surging)
     assert not held(m, s, fell=no[:1], upright_min=np.ones(1)).any()
     assert not held(mean, std, fell=np.array([True, False, False]), upright_min=np.ones(3))[0]
-    # per trial: the best held target before its first miss
+    # per trial: the best target it held; a miss at a slower target (its own run) does not count
     achieved = np.array([[1.0, 1.1], [1.6, 1.4], [2.1, 2.2]])
-    ok = np.array([[True, True], [True, False], [False, True]])
-    assert top_speeds(achieved, ok).tolist() == [1.6, 1.1]
+    ok = np.array([[True, False], [True, False], [False, True]])
+    assert top_speeds(achieved, ok).tolist() == [1.6, 2.2]
+    assert top_speeds(achieved, np.zeros_like(ok)).tolist() == [0.0, 0.0]
 
 
 def test_speed_on_the_zero_policy_holds_nothing(zero_policy, tmp_path):

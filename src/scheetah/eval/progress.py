@@ -31,6 +31,8 @@ class Progress:
     def tick(self, seconds: float) -> None:
         """``seconds`` more of simulated time are done."""
         if self._bar is not None:
+            if self._bar.total is not None:  # rounding in many small ticks must not pass the total
+                seconds = min(seconds, self._bar.total - self._bar.n)
             self._bar.update(seconds)
 
     def __call__(self, message: str) -> None:

@@ -135,8 +135,11 @@ def _num(v, fmt="{:.2f}") -> str:
 
 def render(results: dict, out: Path) -> str:
     """report.md: per experiment, spine vs rigid vs the paper's MuJoCo and Isaac numbers, plots inline."""
-    lines = ["# scheetah: the paper's experiments on the shipped policies", ""]
+    lines = ["# scheetah: the paper's experiments", ""]
     lines += ["Measured by `scheetah eval all`; the paper's numbers from its MuJoCo and Isaac Sim runs.", ""]
+    used = sorted({str(x["policy"]) for x in results.values() if x and "policy" in x})
+    if used:
+        lines += ["Policies: " + ", ".join(f"`{u}`" for u in used) + ".", ""]
     r = results
     if "speed-spine" in r or "speed-rigid" in r:
         lines += [

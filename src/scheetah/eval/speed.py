@@ -5,7 +5,8 @@ targets from ``start`` up in ``step`` increments until no trial holds them. Achi
 world-frame forward speed of the base over the last ``window_s``. A target is held by a trial that
 did not fall (no trunk, spine-link or thigh contact, stayed upright) and whose speed's standard
 deviation over the window is under 15 % of its mean. A trial's top speed is its highest held
-achieved speed before its first miss; the top speed is the median over trials (robots with their
+achieved speed (each target is its own run from a stand, so a robot that surges at a slow target
+still counts at a faster one); the top speed is the median over trials (robots with their
 own observation-noise draws). At that target: the spine angle ranges and the gait. The sweep also
 stops when two targets in a row raise the mean achieved speed by less than 0.1 m/s (a policy
 that saturates holds every higher target at the same speed).
@@ -94,15 +95,9 @@ def held(mean: np.ndarray, std: np.ndarray, fell: np.ndarray, upright_min: np.nd
 
 
 def top_speeds(achieved: np.ndarray, ok: np.ndarray) -> np.ndarray:
-    """Per trial: the highest achieved speed among the targets held before its first miss
-    (0 if it held none). ``achieved``, ``ok``: (targets, trials), targets in increasing order."""
-    out = np.zeros(achieved.shape[1])
-    for j in range(achieved.shape[1]):
-        for i in range(achieved.shape[0]):
-            if not ok[i, j]:
-                break
-            out[j] = max(out[j], achieved[i, j])
-    return out
+    """Per trial: the highest achieved speed among the targets it held (0 if it held none).
+    ``achieved``, ``ok``: (targets, trials)."""
+    return np.where(ok, achieved, 0.0).max(0, initial=0.0)
 
 
 def rollout(policy: Policy, engine: str, trials: int, seconds: float, vx: float, vy: float, wz: float,

@@ -3,9 +3,9 @@
 The speed protocol with the yaw-rate command: from a stand the commands ramp (``accel``) to
 (v_x, 0, ω_target) and hold ``hold_s``; targets rise by ``step`` until no trial holds one. Held: no
 fall, upright, and the yaw rate's standard deviation over the last ``window_s`` under 15 % of its
-mean. A trial's maximum is its highest held yaw rate before its first miss; the result is the
-median over trials, for v_x = 0 (``in_place``) and v_x = ``moving_vx`` (``moving``). Left turns
-(positive ω_z).
+mean. A trial's maximum is its highest held yaw rate (each target is its own run from a stand,
+so a miss at a lower target does not stop it); the result is the median over trials, for v_x = 0
+(``in_place``) and v_x = ``moving_vx`` (``moving``). Left turns (positive ω_z).
 """
 
 from __future__ import annotations
