@@ -212,7 +212,10 @@ def _plots(trace: Trace, row: dict, names: tuple[str, ...], out: Path, policy: P
             axes[1].plot(trace.t, trace.joint_pos[:, 0, names.index(joint)], label=joint)
     axes[1].set_ylabel("rad")
     axes[1].set_xlabel("time (s)")
-    axes[1].legend()
+    if any(j in names for j in SPINE):
+        axes[1].legend()
+    else:
+        axes[1].set_title("rigid trunk: no spine joints")
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.tight_layout()
