@@ -62,6 +62,10 @@ def test_bad_input_is_one_line_exit_2(tmp_path):
         ["eval", "figure8", "--speeds", "a,b"],
         ["eval", "track", "--policy", str(tmp_path / "nowhere")],
         ["eval", "speed", "--engine", "ode"],
+        ["eval", "figure8", "--engine", "bullet"],  # MuJoCo only, as in the paper
+        ["eval", "righting", "--robot", "tripod"],
+        ["eval", "righting", "--robot", "rigid", "--policy", "policies/gallop-spine"],  # the other robot's
+        ["export", str(tmp_path / "no-run"), "--out", str(tmp_path / "p")],
     ):
         proc = run(*args)
         assert proc.returncode == 2, args

@@ -127,6 +127,8 @@ class Figure8Config:
     """A lap not finished by then is a failure."""
     seed: int = 0
     """Seed of the observation noise."""
+    engine: str = "mujoco"
+    """Physics engine: mujoco only (the paper ran the figure-8 in MuJoCo alone)."""
     video: bool = True
     """Write figure8.mp4: the first trial's lap at the first speed."""
     out: str = "out/eval/figure8"
@@ -138,6 +140,8 @@ class Figure8Config:
             speeds = [float(v) for v in self.speeds.split(",")]
         except ValueError:
             return f"--speeds must be comma-separated numbers, got {self.speeds!r}"
+        if self.engine != "mujoco":
+            return f"--engine {self.engine}: the figure-8 runs in MuJoCo only, as in the paper"
         if not speeds or min(speeds) <= 0 or self.trials < 1 or self.gain <= 0 or self.timeout_s <= 0:
             return "--speeds, --trials, --gain and --timeout-s must be positive"
         return None
