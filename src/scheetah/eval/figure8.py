@@ -177,7 +177,8 @@ def lap(policy: Policy, cfg: Figure8Config, vx: float, tick=None) -> dict:
         for i in np.flatnonzero(~done):
             errors[i].append(dist[i])
             speed_err[i].append(abs(speed[i] - vx))
-        xy_log.append(xy.copy())
+        if not done[0]:  # robot 0's path until it finishes or falls (a fall resets it elsewhere)
+            xy_log.append(xy.copy())
         qpos_log.append(np.array(env.sim.qpos[0]))
         finished = ~done & (tracker.progress() >= total - 0.05)
         times[finished] = (k + 1) * env.dt
