@@ -42,33 +42,19 @@ def has_display() -> bool:
 
 
 def record(cfg: PlayConfig, width: int = 640, height: int = 480, fps: int = 50) -> Path:
-    import imageio.v3 as iio
-    import mujoco
-
-    from scheetah.eval.rollout import eval_env, run
+    from scheetah.eval.rollout import eval_env, run, video
     from scheetah.policy import resolve
 
     policy = resolve(cfg.policy, cfg.robot, "gallop")
     env = eval_env(policy, 1, cfg.seconds, cfg.vx, cfg.vy, cfg.wz, accel=2.0, threads=1)
     trace = run(policy, env, cfg.seconds)
-    model = env.sim.model
-    data = mujoco.MjData(model)
-    cam = mujoco.MjvCamera()
-    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-    cam.azimuth, cam.elevation, cam.distance = 150.0, -15.0, 2.2
-    frames = []
-    with mujoco.Renderer(model, height, width) as renderer:
-        for qpos in trace.qpos:
-            data.qpos[:] = qpos
-            mujoco.mj_forward(model, data)
-            cam.lookat[:] = (data.qpos[0] - 0.15, data.qpos[1], 0.3)
-            renderer.update_scene(data, camera=cam)
-            frames.append(renderer.render().copy())
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     path = out / f"{policy.task}-{policy.robot}-vx{cfg.vx:g}-wz{cfg.wz:g}.mp4"
-    iio.imwrite(path, np.stack(frames), plugin="FFMPEG", fps=fps, codec="libx264", macro_block_size=1)
-    return path
+    every = max(1, round(1.0 / (fps * env.dt)))  # every control step at 50 fps: real time
+    return video(
+        policy.robot, trace.qpos, path, fps=fps, every=every, width=width, height=height, distance=2.2
+    )
 
 
 ARROWS = {265: (0, 0.5), 264: (0, -0.5), 263: (2, 0.5), 262: (2, -0.5)}

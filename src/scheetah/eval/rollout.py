@@ -96,7 +96,7 @@ def to_jsonable(obj):
 
 
 def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, width: int = 480,
-          height: int = 360, follow_height: bool = False):  # fmt: skip
+          height: int = 360, follow_height: bool = False, distance: float = 2.4):  # fmt: skip
     """An MP4 of one robot's recorded states (MuJoCo renderer, camera following the base; also its
     height with ``follow_height``, for drops)."""
     import imageio.v3 as iio
@@ -108,7 +108,7 @@ def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, wid
     data = mujoco.MjData(model)
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-    cam.azimuth, cam.elevation, cam.distance = 150.0, -15.0, 2.4
+    cam.azimuth, cam.elevation, cam.distance = 150.0, -15.0, distance
     frames = []
     with mujoco.Renderer(model, height, width) as renderer:
         for q in qpos[::every]:
