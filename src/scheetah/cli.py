@@ -68,17 +68,14 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
     from scheetah.tasks import make_task
     from scheetah.train import overrides
-    from scheetah.train.run import TrainError, config_from_dict, config_to_dict, newest_checkpoint, train
+    from scheetah.train.run import TrainError, config_to_dict, load_run_config, newest_checkpoint, train
 
     if args.resume:
         run_dir = Path(args.resume)
-        cfg_file = run_dir / "config.json"
-        if not cfg_file.is_file():
-            raise UserError(f"--resume {run_dir}: no config.json there (not a run directory)")
         try:
-            cfg = config_from_dict(json.loads(cfg_file.read_text()))
-        except (json.JSONDecodeError, KeyError, TypeError) as exc:
-            raise UserError(f"--resume {run_dir}: config.json is unreadable ({exc})") from None
+            cfg = load_run_config(run_dir)
+        except TrainError as exc:
+            raise UserError(f"--resume {exc}") from None
         if args.task != cfg.task or (args.robot and args.robot != cfg.env.robot):
             raise UserError(
                 f"--resume {run_dir} is a {cfg.task} run of --robot {cfg.env.robot}, "
