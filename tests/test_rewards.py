@@ -169,3 +169,20 @@ def test_feet_air_time_and_slide():
     v[0, 0, :2] = torch.tensor([0.3, 0.4])  # planted foot sliding at 0.5 m/s
     v[0, 2, :2] = torch.tensor([3.0, 0.0])  # swinging foot: not sliding
     assert float(R.feet_slide(state(feet=ft, foot_vel=v))[0]) == pytest.approx(0.5)
+
+
+def test_turn_task_leaves_the_yaw_spine_free_to_steer():
+    """A 0.5 rad yaw-spine bend costs 0.5 in the gallop task's deviation penalty, nothing in the
+    turn task's; a 0.3 rad roll-spine bend costs 0.3 in both."""
+    from scheetah.tasks import make_task
+
+    q = torch.zeros(1, len(NAMES))
+    q[0, NAMES.index("yaw_spine")] = 0.5
+    s_yaw = state(joint_pos=q)
+    q = torch.zeros(1, len(NAMES))
+    q[0, NAMES.index("roll_spine")] = -0.3
+    s_roll = state(joint_pos=q)
+    for task, yaw_cost in (("gallop", 0.5), ("turn", 0.0)):
+        term = make_task(task, "spine").env.rewards["joint_deviation_l1"]
+        assert term.func(s_yaw, **term.params).item() == pytest.approx(yaw_cost)
+        assert term.func(s_roll, **term.params).item() == pytest.approx(0.3)

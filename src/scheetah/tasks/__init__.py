@@ -7,7 +7,7 @@ terms (undulation, steering), which the rigid twin has no joint for.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from scheetah.envs.config import DomainRandConfig, EnvConfig
 from scheetah.mdp import rewards as R
@@ -82,6 +82,13 @@ def turn(robot: str) -> TaskConfig:
     )
     rewards = run_rewards()
     rewards["spine_steering"] = R.RewardTerm(R.spine_steering, 0.8, {"omega_threshold": 0.3, "k": 3.5})
+    # The run task's deviation penalty on the yaw spine (-2 per rad) outweighs the steering reward
+    # that asks for yaw (+0.8, tanh-bounded): measured on the first spine turn run, -0.65/s against
+    # +0.15/s, and its yaw curriculum never left 10 %. The rigid twin has no yaw spine, so this
+    # change leaves its task as it was.
+    rewards["joint_deviation_l1"] = replace(
+        rewards["joint_deviation_l1"], params={"joints": ("hip", "roll_spine")}
+    )
     env = EnvConfig(robot=robot, commands=commands, rewards=rewards)
     return TaskConfig(task="turn", env=env)
 
