@@ -172,6 +172,16 @@ def test_sigterm_saves_and_exits(tmp_path):
     assert newest.name != "model_0.pt"  # the interrupted iteration was saved on the signal
 
 
+def test_resume_may_change_the_thread_count(finished_run, tmp_path):
+    """Threads split the same batch across cores; --threads on a resume must reach the run
+    (it was once ignored, and a resumed run took both cores from a second training)."""
+    proc = scheetah(
+        "train", "gallop", "--resume", str(finished_run), "--threads", "1", "--print-config", cwd=tmp_path
+    )
+    assert proc.returncode == 0, proc.stderr[-1500:]
+    assert json.loads(proc.stdout)["env"]["threads"] == 1
+
+
 def test_bad_input_one_line_exit_2_nothing_overwritten(finished_run, tmp_path):
     def check(*args):
         proc = scheetah(*args, cwd=tmp_path)
@@ -192,6 +202,8 @@ def test_bad_input_one_line_exit_2_nothing_overwritten(finished_run, tmp_path):
     cfg["env"]["rewards"].pop("spine_undulation")
     (other / "config.json").write_text(json.dumps(cfg))
     assert "spine" in check("train", "gallop", "--resume", str(other), "--iterations", "9")
+    # a resumed run keeps its config: flags that would change it are refused by name
+    assert "--num-envs" in check("train", "gallop", "--resume", str(finished_run), "--num-envs", "8")
     # a corrupt checkpoint: refused, and left as it was
     broken = tmp_path / "broken"
     shutil.copytree(finished_run, broken)

@@ -87,18 +87,33 @@ def _cmd_train(args: argparse.Namespace) -> int:
         cfg = make_task(args.task, args.robot or "spine")
     if args.iterations is not None:
         cfg.iterations = args.iterations
+    if args.threads is not None:
+        # Threads only split the same batch across cores, so a resumed run may change them.
+        cfg.env.threads = args.threads
     if not args.resume:
-        for name, value in (("num_envs", args.num_envs), ("seed", args.seed), ("threads", args.threads)):
+        for name, value in (("num_envs", args.num_envs), ("seed", args.seed)):
             if value is not None:
                 setattr(cfg.env, name, value)
         if args.save_interval is not None:
             cfg.ppo.save_interval = args.save_interval
         for assignment in args.set or []:
             overrides.apply(cfg, assignment)
-    elif args.set or args.init_from:
-        raise UserError(
-            "--set and --init-from cannot change a run being resumed (its config.json is the run's truth)"
-        )
+    else:
+        fixed = [
+            flag
+            for flag, value in (
+                ("--set", args.set),
+                ("--init-from", args.init_from),
+                ("--num-envs", args.num_envs),
+                ("--seed", args.seed),
+                ("--save-interval", args.save_interval),
+            )
+            if value
+        ]
+        if fixed:
+            raise UserError(
+                f"{', '.join(fixed)} cannot change a run being resumed (its config.json is the run's truth)"
+            )
     if args.init_from:
         from scheetah.train.run import load_init
 
