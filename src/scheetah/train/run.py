@@ -352,6 +352,7 @@ def train(cfg: TaskConfig, run_dir: Path, resume: bool = False, show_progress: b
         post = {
             "steps/s": f"{steps_per_it / max(elapsed, 1e-9):,.0f}",
             "vx_max": f"{extra['Curriculum/max_lin_vel_x']:.1f}",
+            "wz_max": f"{extra['Curriculum/max_ang_vel_z']:.1f}",
         }
         for k in (
             "track_lin_vel_xy_exp",
