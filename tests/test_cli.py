@@ -78,7 +78,7 @@ def test_bad_input_is_one_line_exit_2(tmp_path):
 def test_every_subcommand_has_help(capsys):
     proc = run("--help")  # the real console entry once
     assert proc.returncode == 0 and "usage: scheetah" in proc.stdout
-    commands = [["render"], ["bench"], ["train"], ["play"], ["curves"], ["eval"], ["model"],
+    commands = [["render"], ["bench"], ["train"], ["play"], ["curves"], ["eval"], ["model"], ["export"],
                 ["model", "export"], ["model", "info"], ["model", "write"], ["eval", "speed"],
                 ["eval", "turn"], ["eval", "figure8"], ["eval", "righting"], ["eval", "all"],
                 ["eval", "track"]]  # fmt: skip
@@ -88,6 +88,7 @@ def test_every_subcommand_has_help(capsys):
         assert exit_info.value.code == 0, args
         out = capsys.readouterr().out
         assert out.startswith(f"usage: scheetah {' '.join(args)}"), args
+        assert "%%" not in out, args  # descriptions are not %-formatted: a doubled % shows as such
 
 
 def test_committed_models_are_generated_from_the_spec():
