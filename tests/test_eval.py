@@ -188,6 +188,35 @@ def test_eval_all_writes_the_report(zero_policy, tmp_path):
     assert json.loads((tmp_path / "out" / "speed-spine" / "results.json").read_text())["top_speed"] == 0.0
 
 
+def test_report_judges_each_target_of_the_spine_policies():
+    from scheetah.eval.report import render, targets
+
+    results = {
+        "speed-spine": {"top_speed": 6.2, "gait": "rotary gallop (G2)", "pitch_range": [-0.62, 0.25]},
+        "speed-rigid": {"top_speed": 5.0, "gait": "half-bound", "pitch_range": None},
+        "turn-spine": {"in_place": 5.0, "moving": 8.0},
+        "figure8-spine": {"2.0": {"time": None, "path_error": None, "velocity_error": None}},
+        "righting-spine": {"pitch90": 0.97, "roll135_pitch45": 0.91, "roll180": 0.99},
+    }
+    status = {name: (here, st) for name, here, _, _, st in targets(results)}
+    assert status["top speed, spine (m/s)"] == ("6.20, rotary gallop (G2)", "reached")  # 6.2 < 6.9
+    assert status["top speed gain, spine over rigid"] == ("+24%", "reached")  # 6.2 / 5.0 = 1.24
+    assert status["in-place turn, spine (rad/s)"] == ("5.00", "not reached")
+    assert status["turn at 1 m/s, spine (rad/s)"] == ("8.00", "aim reached")
+    assert status["figure-8 at 2.0 m/s, spine"] == ("no lap", "not reached")
+    assert status["righting, spine (90° / 135°+45° / 180°)"] == ("97% / 91% / 99%", "reached")
+    assert status["pitch spine range while galloping (rad)"] == ("[-0.62, 0.25]", "aim reached")
+    # the speed alone is not enough: the gait must be the rotary gallop with two flights
+    results["speed-spine"] = {"top_speed": 7.0, "gait": "half-bound", "pitch_range": [-0.1, 0.3]}
+    status = {name: st for name, _, _, _, st in targets(results)}
+    assert status["top speed, spine (m/s)"] == "not reached"
+    assert status["pitch spine range while galloping (rad)"] == "not reached"  # 0.1 < 1.5 x 0.3
+    assert "| in-place turn, spine (rad/s) | 5.00 | ≥ 5.3 | ≥ 7.2 | not reached |" in render(
+        results, Path(".")
+    )
+    assert targets({})[0][-1] == "no policy"
+
+
 def test_righting_writes_its_plot_traces_and_video(zero_policy, tmp_path):
     from scheetah.eval.report import AllConfig, run_all
 

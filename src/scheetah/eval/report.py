@@ -129,6 +129,80 @@ def run_all(cfg: AllConfig, progress=print, bar: bool = False) -> Path:
     return path
 
 
+def targets(r: dict) -> list[tuple[str, str, str, str, str]]:
+    """The spine policies against the project's targets: (target, here, must reach, aim, status),
+    status one of "aim reached", "reached", "not reached", "no policy". "Must reach" is the paper's
+    MuJoCo result, "aim" its Isaac result; the pitch aim (the paper's [-0.6, 0.3] rad) counts as met
+    within 0.15 rad at each end. Pitch flexion is the negative side of the spine's pitch range."""
+    rows = []
+
+    def row(name: str, here: str | None, must: str, aim: str, ok_must: bool, ok_aim: bool) -> None:
+        if here is None:
+            status = "no policy"
+        else:
+            status = "aim reached" if ok_aim else "reached" if ok_must else "not reached"
+        rows.append((name, here or "—", must, aim, status))
+
+    sp, sr = r.get("speed-spine"), r.get("speed-rigid")
+    if sp:
+        top, g2 = sp["top_speed"], sp["gait"] == "rotary gallop (G2)"
+        here = f"{top:.2f}, {sp['gait']}"
+        row(
+            "top speed, spine (m/s)",
+            here,
+            "≥ 6.0, rotary gallop (G2)",
+            "≥ 6.9",
+            top >= 6.0 and g2,
+            top >= 6.9 and g2,
+        )
+    else:
+        row("top speed, spine (m/s)", None, "≥ 6.0, rotary gallop (G2)", "≥ 6.9", False, False)
+    gain = sp["top_speed"] / sr["top_speed"] - 1.0 if sp and sr and sr["top_speed"] > 0 else None
+    here = None if gain is None else f"{gain:+.0%}"
+    ok = gain is not None
+    row(
+        "top speed gain, spine over rigid",
+        here,
+        "≥ +15 %",
+        "≥ +25 %",
+        ok and gain >= 0.15,
+        ok and gain >= 0.25,
+    )
+    tu = r.get("turn-spine")
+    for key, name, must, aim in (
+        ("in_place", "in-place turn", 5.3, 7.2),
+        ("moving", "turn at 1 m/s", 6.6, 7.8),
+    ):
+        v = tu[key] if tu else None
+        here = None if v is None else f"{v:.2f}"
+        ok = v is not None
+        row(f"{name}, spine (rad/s)", here, f"≥ {must}", f"≥ {aim}", ok and v >= must, ok and v >= aim)
+    f8 = r.get("figure8-spine")
+    lap = (f8 or {}).get("2.0")
+    done = bool(lap) and lap["time"] is not None
+    here = None if not f8 else f"{lap['time']:.2f} s, {lap['path_error']:.3f} m" if done else "no lap"
+    must_ok = done and lap["time"] <= 9.2 and lap["path_error"] <= 0.044
+    aim_ok = done and lap["time"] <= 8.5 and lap["path_error"] <= 0.034
+    row("figure-8 at 2.0 m/s, spine", here, "≤ 9.2 s, ≤ 0.044 m", "≤ 8.5 s, ≤ 0.034 m", must_ok, aim_ok)
+    rg = r.get("righting-spine")
+    cases, must = ("pitch90", "roll135_pitch45", "roll180"), (0.96, 0.90, 0.88)
+    here = rg and " / ".join(f"{rg[c]:.0%}" for c in cases)
+    must_ok = bool(rg) and all(rg[c] >= m for c, m in zip(cases, must, strict=True))
+    aim_ok = bool(rg) and all(rg[c] >= 0.98 for c in cases)
+    row("righting, spine (90° / 135°+45° / 180°)", here, "≥ 96 / 90 / 88 %", "≥ 98 % each", must_ok, aim_ok)
+    pitch = sp.get("pitch_range") if sp else None
+    if pitch:
+        flex, ext = -pitch[0], pitch[1]
+        here = f"[{pitch[0]:.2f}, {pitch[1]:.2f}]"
+        must_ok = flex > 0 and flex >= 1.5 * max(ext, 0.0)
+        aim_ok = abs(pitch[0] + 0.6) <= 0.15 and abs(pitch[1] - 0.3) <= 0.15
+    else:
+        here, must_ok, aim_ok = None, False, False
+    row("pitch spine range while galloping (rad)", here, "flexion ≥ 1.5 × extension", "about [-0.6, 0.3]",
+        must_ok, aim_ok)  # fmt: skip
+    return rows
+
+
 def _num(v, fmt="{:.2f}") -> str:
     return "—" if v is None else fmt.format(v)
 
@@ -141,6 +215,17 @@ def render(results: dict, out: Path) -> str:
     if used:
         lines += ["Policies: " + ", ".join(f"`{u}`" for u in used) + ".", ""]
     r = results
+    rows = targets(r)
+    if any(status != "no policy" for *_, status in rows):
+        lines += [
+            "## Targets of the spine policies",
+            "",
+            '"Must reach" is the paper\'s MuJoCo result, "aim" its Isaac result (issue 6).',
+            "",
+            "| target | here | must reach | aim | status |",
+            "| --- | --- | --- | --- | --- |",
+        ]
+        lines += [f"| {' | '.join(cells)} |" for cells in rows] + [""]
     if "speed-spine" in r or "speed-rigid" in r:
         lines += [
             "## Top speed (m/s)",
