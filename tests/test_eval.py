@@ -112,9 +112,9 @@ def test_speed_on_the_zero_policy_holds_nothing(zero_policy, tmp_path):
         SpeedConfig(policy=str(zero_policy), trials=2, hold_s=1.0, window_s=0.5, out=str(tmp_path))
     )
     assert result["top_speed"] == 0.0 and result["gait"] == "none"
-    assert [t["target"] for t in result["targets"]] == [
-        1.0
-    ]  # the sweep stops at the first target nobody holds
+    # a robot that stands still gains nothing from target to target: the sweep ends within a few
+    # targets (saturated), not at 12 m/s
+    assert len(result["targets"]) <= 4
     assert json.loads((tmp_path / "results.json").read_text())["top_speed"] == 0.0
 
 
@@ -292,3 +292,15 @@ def test_robot_picks_the_shipped_policy_and_is_checked(zero_policy, tmp_path, mo
         resolve(str(zero_policy), "rigid", "gallop")
     with pytest.raises(PolicyError, match="tripod"):
         resolve(str(zero_policy), "tripod", "gallop")
+
+
+def test_a_sweep_goes_on_past_a_target_no_trial_holds():
+    """It ends when every trial fell, or when two targets in a row add under 0.1 to the best mean."""
+    from scheetah.eval.speed import sweep_over
+
+    upright = np.zeros(4, dtype=bool)
+    assert sweep_over([1.0], np.ones(4, dtype=bool))  # all four fell at the first target
+    assert not sweep_over([1.0], upright)  # unheld (a wobble over 15 %) but standing: go on
+    assert not sweep_over([1.0, 1.5, 1.95], upright)  # still rising
+    assert sweep_over([1.0, 2.0, 2.05, 2.08], upright)  # 2.05 and 2.08 < 2.0 + 0.1
+    assert sweep_over([0.0, 0.0, 0.0], upright)  # a policy that stands still

@@ -1,16 +1,15 @@
 """``scheetah eval speed``: the top speed a policy holds (paper IV-A).
 
 Protocol: from a stand the forward command ramps at ``accel`` to a target and holds ``hold_s``;
-targets from ``start`` up in ``step`` increments until no trial holds them. Achieved speed = mean
-world-frame forward speed of the base over the last ``window_s``. A target is held by a trial that
-did not fall (no trunk, spine-link or thigh contact, stayed upright) and whose speed's standard
-deviation over the window is under 15 % of its mean. A trial's top speed is its highest held
-achieved speed (each target is its own run from a stand, so a robot that surges at a slow target
-still counts at a faster one); the top speed is the median over trials (robots with their
-own observation-noise draws). At that target: the spine angle ranges and the gait. The sweep also
-stops when two targets in a row raise the mean achieved speed by less than 0.1 m/s (a policy
-that saturates holds every higher target at the same speed).
-"""
+targets from ``start`` up in ``step`` increments until every trial falls or the speed saturates
+(``sweep_over``). Achieved speed = mean world-frame forward speed of the base over the last
+``window_s``. A target is held by a trial that did not fall (no trunk, spine-link or thigh contact,
+stayed upright) and whose speed's standard deviation over the window is under 15 % of its mean. A
+trial's top speed is its highest held achieved speed (each target is its own run from a stand, so a
+robot that surges at a slow target still counts at a faster one); the top speed is the median over
+trials (robots with their own observation-noise draws). At that target: the spine angle ranges and
+the gait. The sweep also stops when two targets in a row raise the mean achieved speed by less than
+0.1 m/s (a policy that saturates holds every higher target at the same speed)."""
 
 from __future__ import annotations
 
@@ -84,6 +83,14 @@ def saturated(means: list[float], gain: float = 0.1) -> bool:
     return means[-1] < best + gain and means[-2] < best + gain
 
 
+def sweep_over(means: list[float], fell: np.ndarray) -> bool:
+    """A sweep ends when every trial fell at the last target, or when two targets in a row raised
+    the mean achieved value by less than 0.1 (saturated). A target that no trial holds does not end
+    it: a front trunk whose yaw rate wobbles by 0.2 rad/s with the gait fails the 15 % test at
+    1 rad/s and passes it at 4 rad/s (measured on policies/turn-spine)."""
+    return bool(np.all(fell)) or saturated(means)
+
+
 def window_stats(v_forward: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Mean and standard deviation over the window (axis 0) of each trial's forward speed."""
     return v_forward.mean(0), v_forward.std(0)
@@ -113,7 +120,7 @@ def rollout(policy: Policy, engine: str, trials: int, seconds: float, vx: float,
 
 
 def targets(cfg) -> list[float]:
-    """Every target a sweep may try (it stops at the first no trial holds)."""
+    """Every target a sweep may try (it stops early: see ``sweep_over``)."""
     n = int(np.floor((cfg.max_target - cfg.start) / cfg.step + 1e-9)) + 1
     return [cfg.start + i * cfg.step for i in range(max(n, 0))]
 
@@ -138,10 +145,8 @@ def evaluate(cfg: SpeedConfig, progress=None) -> dict:
         rows.append(row)
         traces.append(trace)
         bar(f"target {target:.1f} m/s: held by {int(row['held'].sum())} of {cfg.trials}")
-        if not row["held"].any():
+        if sweep_over([float(r["achieved"].mean()) for r in rows], trace.fell):
             break
-        if saturated([float(r["achieved"].mean()) for r in rows]):
-            break  # two targets in a row gained nothing: the policy's speed has saturated
     bar.close()
     achieved = np.stack([r["achieved"] for r in rows])
     ok = np.stack([r["held"] for r in rows])

@@ -1,12 +1,12 @@
 """``scheetah eval turn``: the highest yaw rate a policy holds, in place and at 1 m/s (paper IV-B.1).
 
-The speed protocol with the yaw-rate command: from a stand the commands ramp (``accel``) to
-(v_x, 0, ω_target) and hold ``hold_s``; targets rise by ``step`` until no trial holds one. Held: no
-fall, upright, and the yaw rate's standard deviation over the last ``window_s`` under 15 % of its
-mean. A trial's maximum is its highest held yaw rate (each target is its own run from a stand,
-so a miss at a lower target does not stop it); the result is the median over trials, for v_x = 0
-(``in_place``) and v_x = ``moving_vx`` (``moving``). Left turns (positive ω_z).
-"""
+The speed protocol with the yaw-rate command: from a stand the commands ramp (``accel``) to (v_x,
+0, ω_target) and hold ``hold_s``; targets rise by ``step`` until every trial falls or the yaw rate
+saturates (``sweep_over``). Held: no fall, upright, and the yaw rate's standard deviation over the
+last ``window_s`` under 15 % of its mean. A trial's maximum is its highest held yaw rate (each
+target is its own run from a stand, so a miss at a lower target does not stop it); the result is
+the median over trials, for v_x = 0 (``in_place``) and v_x = ``moving_vx`` (``moving``). Left turns
+(positive ω_z)."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from scheetah.eval.speed import (
     SPINE,
     held,
     rollout,
-    saturated,
+    sweep_over,
     sweep_problem,
     targets,
     top_speeds,
@@ -99,10 +99,8 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
                 "cmd": trace.command,
                 "qpos": trace.qpos,
             }
-        if not ok.any():
+        if sweep_over([float(r["achieved"].mean()) for r in rows], trace.fell):
             break
-        if saturated([float(r["achieved"].mean()) for r in rows]):
-            break  # saturated
     tops = top_speeds(np.stack([r["achieved"] for r in rows]), np.stack([r["held"] for r in rows]))
     return {"max_yaw_rate": float(np.median(tops)), "trials": tops.tolist(), "targets": rows, "last": last}
 
