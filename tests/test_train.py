@@ -204,6 +204,7 @@ def test_bad_input_one_line_exit_2_nothing_overwritten(finished_run, tmp_path):
     assert "spine" in check("train", "gallop", "--resume", str(other), "--iterations", "9")
     # a resumed run keeps its config: flags that would change it are refused by name
     assert "--num-envs" in check("train", "gallop", "--resume", str(finished_run), "--num-envs", "8")
+    assert "--seed" in check("train", "gallop", "--resume", str(finished_run), "--seed", "0")  # 0 is a value
     # a corrupt checkpoint: refused, and left as it was
     broken = tmp_path / "broken"
     shutil.copytree(finished_run, broken)

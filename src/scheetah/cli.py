@@ -108,7 +108,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
                 ("--seed", args.seed),
                 ("--save-interval", args.save_interval),
             )
-            if value
+            if value not in (None, "")  # not falsiness: --seed 0 is a value too
         ]
         if fixed:
             raise UserError(

@@ -8,8 +8,7 @@ stayed upright) and whose speed's standard deviation over the window is under 15
 trial's top speed is its highest held achieved speed (each target is its own run from a stand, so a
 robot that surges at a slow target still counts at a faster one); the top speed is the median over
 trials (robots with their own observation-noise draws). At that target: the spine angle ranges and
-the gait. The sweep also stops when two targets in a row raise the mean achieved speed by less than
-0.1 m/s (a policy that saturates holds every higher target at the same speed)."""
+the gait."""
 
 from __future__ import annotations
 
