@@ -305,3 +305,27 @@ def test_warm_start_copies_the_networks_not_the_optimizer(finished_run, tmp_path
                    str(finished_run), "--log-dir", "runs2", cwd=tmp_path)  # fmt: skip
     assert bad.returncode == 2 and "spine" in bad.stderr.strip().splitlines()[-1]
     assert not (tmp_path / "runs2").exists()  # refused before anything was written
+
+
+def test_milestones_count_steps_and_training_hours_to_each_curriculum_level(tmp_path):
+    from torch.utils.tensorboard import SummaryWriter
+
+    from scheetah.train.curves import milestone_lines, milestones
+
+    cfg = config_to_dict(make_task("gallop", "spine"))
+    cfg["env"]["num_envs"], cfg["ppo"]["num_steps_per_env"] = 100, 10  # 1000 policy steps per iteration
+    (tmp_path / "config.json").write_text(json.dumps(cfg))
+    writer = SummaryWriter(str(tmp_path))
+    for it in range(10):  # 0.8 m/s until iteration 3, 2.4 from 4, 4.0 from 7; never 6
+        writer.add_scalar("Curriculum/max_lin_vel_x", 0.8 if it < 4 else 2.4 if it < 7 else 4.0, it)
+        writer.add_scalar("Curriculum/max_ang_vel_z", 0.5, it)  # the gallop's full yaw range: no milestone
+        writer.add_scalar("Perf/collection_time", 300.0, it)
+        writer.add_scalar("Perf/learning_time", 60.0, it)
+    writer.close()
+    rows = milestones(tmp_path)
+    assert [(r["level"], r["iteration"]) for r in rows] == [(2.0, 4), (4.0, 7), (6.0, None)]
+    assert rows[0]["policy_steps"] == 5000 and rows[1]["policy_steps"] == 8000
+    assert rows[0]["hours"] == pytest.approx(5 * 360 / 3600) and rows[1]["hours"] == pytest.approx(0.8)
+    lines = milestone_lines(rows)
+    assert lines[1] == "max_lin_vel_x >= 4 m/s: iteration 7, 0.0 M policy steps, 0.80 h"
+    assert lines[2] == "max_lin_vel_x >= 6 m/s: not reached"

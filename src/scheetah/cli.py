@@ -191,12 +191,15 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_curves(args: argparse.Namespace) -> int:
-    from scheetah.train.curves import plot
+    from scheetah.train.curves import milestone_lines, milestones, plot, read_scalars
 
     run_dir = Path(args.run_dir)
-    if not run_dir.is_dir():
-        raise UserError(f"{run_dir} is not a run directory")
-    print(plot(run_dir, Path(args.out) if args.out else run_dir / "curves.png"))
+    if not (run_dir / "config.json").is_file():
+        raise UserError(f"{run_dir} is not a run directory (no config.json)")
+    scalars = read_scalars(run_dir)
+    print(plot(run_dir, Path(args.out) if args.out else run_dir / "curves.png", scalars))
+    for line in milestone_lines(milestones(run_dir, scalars)):
+        print(line)
     return 0
 
 
@@ -484,7 +487,13 @@ def build_parser() -> argparse.ArgumentParser:
     add_config_args(righting, RightingConfig, choices={"engine": ("mujoco", "bullet")})
     righting.set_defaults(func=_cmd_eval)
 
-    curves = sub.add_parser("curves", help="plot a run's TensorBoard curves (rewards, curriculum) to a PNG")
+    curves = sub.add_parser(
+        "curves",
+        help="plot a run's TensorBoard curves (rewards, curriculum) to a PNG and print its milestones",
+        description="Plot a run's TensorBoard curves to a PNG, then print, for each curriculum milestone "
+        "(2, 4, 6 m/s; 2, 4, 6 rad/s where the yaw range grows), the first iteration whose command range "
+        "reached it, the policy steps and the training hours it took.",
+    )
     curves.add_argument("run_dir", help="a run directory of scheetah train")
     curves.add_argument("--out", help="PNG to write (default: RUN_DIR/curves.png)")
     curves.set_defaults(func=_cmd_curves)

@@ -1,4 +1,6 @@
-"""TensorBoard curves of a run as one PNG (reward terms, curriculum, losses) and as JSON."""
+"""TensorBoard curves of a run as one PNG (reward terms, curriculum, losses) and as JSON, and the
+policy steps and hours the run needed to reach each curriculum milestone (the sample-efficiency
+measure of issue 6)."""
 
 from __future__ import annotations
 
@@ -20,13 +22,65 @@ def read_scalars(run_dir: Path) -> dict[str, list[tuple[int, float]]]:
     return {tag: sorted(v.items()) for tag, v in series.items()}
 
 
-def plot(run_dir: Path, out: Path) -> Path:
+LIN_MILESTONES = (2.0, 4.0, 6.0)
+"""Forward-speed milestones, m/s: a trot, a fast gallop, the paper's MuJoCo top speed."""
+ANG_MILESTONES = (2.0, 4.0, 6.0)
+"""Yaw-rate milestones, rad/s."""
+
+
+def milestones(run_dir: Path, scalars: dict[str, list[tuple[int, float]]] | None = None) -> list[dict]:
+    """For each milestone, the first iteration whose curriculum range reaches it (the range grows
+    only while tracking holds its threshold, 80 % linear, 60 % angular), the policy steps up to and
+    including that iteration and the training hours (collection + learning time, so pauses between
+    resumed sessions do not count). Only milestones within the task's full command range are
+    listed; a warm-started run counts from its own first iteration. A milestone not reached has
+    ``iteration`` None."""
+    scalars = read_scalars(run_dir) if scalars is None else scalars
+    cfg = json.loads((run_dir / "config.json").read_text())
+    per_it = int(cfg["env"]["num_envs"]) * int(cfg["ppo"]["num_steps_per_env"])
+    seconds = dict(scalars.get("Perf/collection_time", []))
+    for it, t in scalars.get("Perf/learning_time", []):
+        seconds[it] = seconds.get(it, 0.0) + t
+    commands = cfg["env"]["commands"]
+    rows = []
+    for tag, unit, levels, full in (
+        ("Curriculum/max_lin_vel_x", "m/s", LIN_MILESTONES, commands["lin_vel_x"][1]),
+        ("Curriculum/max_ang_vel_z", "rad/s", ANG_MILESTONES, commands["ang_vel_z"][1]),
+    ):
+        series = scalars.get(tag, [])
+        if not series:
+            continue
+        for level in (x for x in levels if x <= full + 1e-6):  # the turn task's 2 m/s is its full range
+            it = next((i for i, v in series if v >= level - 1e-6), None)
+            row = {"command": tag.split("/")[-1], "level": level, "unit": unit, "iteration": it}
+            if it is not None:
+                row["policy_steps"] = (it + 1) * per_it
+                row["hours"] = sum(t for i, t in seconds.items() if i <= it) / 3600
+            rows.append(row)
+    return rows
+
+
+def milestone_lines(rows: list[dict]) -> list[str]:
+    """The milestones as printable lines."""
+    lines = []
+    for r in rows:
+        what = f"{r['command']} >= {r['level']:g} {r['unit']}"
+        if r["iteration"] is None:
+            lines.append(f"{what}: not reached")
+        else:
+            steps, hours = r["policy_steps"] / 1e6, r["hours"]
+            lines.append(f"{what}: iteration {r['iteration']}, {steps:.1f} M policy steps, {hours:.2f} h")
+    return lines
+
+
+def plot(run_dir: Path, out: Path, scalars: dict[str, list[tuple[int, float]]] | None = None) -> Path:
+    """The run's curves as one PNG at ``out``."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    scalars = read_scalars(run_dir)
+    scalars = read_scalars(run_dir) if scalars is None else scalars
     if not scalars:
         raise ValueError(f"no TensorBoard scalars in {run_dir}")
     panels = [
