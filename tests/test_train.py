@@ -172,14 +172,18 @@ def test_sigterm_saves_and_exits(tmp_path):
     assert newest.name != "model_0.pt"  # the interrupted iteration was saved on the signal
 
 
-def test_resume_may_change_the_thread_count(finished_run, tmp_path):
-    """Threads split the same batch across cores; --threads on a resume must reach the run
-    (it was once ignored, and a resumed run took both cores from a second training)."""
+def test_resume_may_change_the_thread_count_and_compilation(finished_run, tmp_path):
+    """Threads split the same batch across cores and compilation runs the same networks faster;
+    both on a resume must reach the run (--threads was once ignored, and a resumed run took both
+    cores from a second training)."""
+    assert json.loads((finished_run / "config.json").read_text())["ppo"]["compile"] is False
     proc = scheetah(
-        "train", "gallop", "--resume", str(finished_run), "--threads", "1", "--print-config", cwd=tmp_path
-    )
+        "train", "gallop", "--resume", str(finished_run), "--threads", "1", "--compile", "--print-config",
+        cwd=tmp_path,
+    )  # fmt: skip
     assert proc.returncode == 0, proc.stderr[-1500:]
-    assert json.loads(proc.stdout)["env"]["threads"] == 1
+    cfg = json.loads(proc.stdout)
+    assert cfg["env"]["threads"] == 1 and cfg["ppo"]["compile"] is True
 
 
 def test_bad_input_one_line_exit_2_nothing_overwritten(finished_run, tmp_path):

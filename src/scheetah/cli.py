@@ -90,6 +90,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
     if args.threads is not None:
         # Threads only split the same batch across cores, so a resumed run may change them.
         cfg.env.threads = args.threads
+    if args.compile is not None:  # the same computation, compiled: a resume may change it too
+        cfg.ppo.compile = args.compile
     if not args.resume:
         for name, value in (("num_envs", args.num_envs), ("seed", args.seed)):
             if value is not None:
@@ -368,6 +370,13 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--seed", type=int, default=None, help="random seed (default: 0)")
     train.add_argument(
         "--threads", type=int, default=None, help="physics threads, 0 = all cores (default: 0)"
+    )
+    train.add_argument(
+        "--compile",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="torch.compile the networks: a faster PPO update after a compilation at the start "
+        "(default: off; needs a C++ compiler)",
     )
     train.add_argument(
         "--save-interval", type=int, default=None, help="iterations between checkpoints (default: 50)"
