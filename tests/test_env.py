@@ -235,14 +235,20 @@ def test_curriculum_scores_only_episodes_run_under_the_current_range(fresh):
     env = LocomotionEnv(quiet(episode_length_s=0.1, commands=commands, rewards=always))  # 5 steps
     env.episode_length_buf[2:] = -3  # robots 2 and 3 end 3 steps later, still under the first range
 
+    logged = {}
+
     def run(steps: int) -> float:
         for _ in range(steps):
             env.step(torch.zeros(4, 15))
-        return env.update_curriculum()["Curriculum/lin_fraction"]
+        logged.clear()
+        logged.update(env.update_curriculum())
+        return logged["Curriculum/lin_fraction"]
 
     assert run(5) == pytest.approx(0.2)  # robots 0, 1 ended full episodes at 10 %: grow
+    assert logged["Curriculum/lin_score"] == pytest.approx(1.0)  # 5 steps of reward 1 over 5 steps
     # robots 2, 3 end now, but their episodes began under the 10 % range
     assert run(3) == pytest.approx(0.2 if fresh else 0.3)
+    assert ("Curriculum/lin_score" in logged) is not fresh  # fresh: nothing scored, nothing logged
     # robots 0, 1 restarted before the range grew (targets drawn at 10 %): not scored; robots 2, 3
     # restarted after it, under 20 %: scored
     assert run(5) == pytest.approx(0.3 if fresh else 0.4)

@@ -260,10 +260,11 @@ class LocomotionEnv(VecEnv):
 
     def update_curriculum(self) -> dict[str, float]:
         """Grow the command ranges from the episodes ended since the last call (once per training
-        iteration); returns the curriculum's state for logging."""
+        iteration); returns the curriculum's state for logging, with each range's score (mean
+        episodic tracking reward over its maximum) when episodes were scored."""
         c = self.cfg.commands
+        scores: dict[str, float | None] = {}
         if c.curriculum:
-            scores = {}
             for key, term in (("lin", "track_lin_vel_xy_exp"), ("ang", "track_ang_vel_z_exp")):
                 weight = self.reward_terms[term].weight if term in self.reward_terms else 0.0
                 n = self._score_counts[key]
@@ -276,12 +277,18 @@ class LocomotionEnv(VecEnv):
             self._epoch["ang"] += int(self.curriculum.ang_fraction != before[1])
         self._score_sums = {"lin": 0.0, "ang": 0.0}
         self._score_counts = {"lin": 0, "ang": 0}
-        return {
+        state = {
             "Curriculum/lin_fraction": self.curriculum.lin_fraction,
             "Curriculum/ang_fraction": self.curriculum.ang_fraction,
             "Curriculum/max_lin_vel_x": c.lin_vel_x[1] * self.curriculum.lin_fraction,
             "Curriculum/max_ang_vel_z": c.ang_vel_z[1] * self.curriculum.ang_fraction,
         }
+        # The scores say whether a range waits for fresh episodes (score above its threshold, no
+        # fresh episode ended yet) or for the policy (score under it); absent: no episode scored.
+        for key, score in scores.items():
+            if score is not None:
+                state[f"Curriculum/{key}_score"] = score
+        return state
 
     def _push_interval(self, k: int) -> torch.Tensor:
         lo, hi = self.cfg.randomization.push_interval_s
