@@ -87,7 +87,7 @@ def plot(run_dir: Path, out: Path, scalars: dict[str, list[tuple[int, float]]] |
         ("Episode rewards (per second)", [t for t in scalars if t.startswith("Episode_Reward/")]),
         ("Curriculum", [t for t in scalars if t.startswith("Curriculum/max")]),
         (
-            "Curriculum scores (grow above 0.8 linear, 0.6 angular)",
+            "Curriculum scores (episodic tracking reward over its maximum)",
             [t for t in scalars if t.startswith("Curriculum/") and t.endswith("_score")],
         ),
         ("Terminations per iteration", [t for t in scalars if t.startswith("Episode_Termination/")]),
