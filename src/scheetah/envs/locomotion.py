@@ -25,6 +25,9 @@ from scheetah.mdp.state import FootTimers, State
 from scheetah.robot import spec
 from scheetah.sim.batch import BatchSim
 
+TRACKING = (("lin", "track_lin_vel_xy_exp"), ("ang", "track_ang_vel_z_exp"))
+"""The curriculum's two ranges and the tracking term that scores each."""
+
 
 def _f32(a: np.ndarray) -> torch.Tensor:
     return torch.from_numpy(np.asarray(a, dtype=np.float32))
@@ -52,6 +55,11 @@ class LocomotionEnv(VecEnv):
         self.generator = torch.Generator().manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)
         self._fall_rp = self._parse_orientation(cfg.fall_orientation)
+        if cfg.commands.curriculum_score not in ("episode", "segment"):
+            raise ValueError(
+                "commands.curriculum_score must be 'episode' or 'segment', "
+                f"got {cfg.commands.curriculum_score!r}"
+            )
 
         n, a = self.num_envs, self.num_actions
         self.default_joint_pos = torch.tensor([spec.default_angle(j) for j in self.joint_names])
@@ -73,7 +81,11 @@ class LocomotionEnv(VecEnv):
         self._score_sums = {"lin": 0.0, "ang": 0.0}
         self._score_counts = {"lin": 0, "ang": 0}
         self._epoch = {"lin": 0, "ang": 0}  # bumped when that range grows
+        # Each robot's open curriculum segment (its episode, or its command segment): the range
+        # epoch its target was drawn under, its start time and the tracking sums at its start.
         self._start_epoch = {"lin": torch.zeros(n, dtype=torch.long), "ang": torch.zeros(n, dtype=torch.long)}
+        self._seg_t0 = torch.zeros(n)
+        self._seg_base = {"lin": torch.zeros(n), "ang": torch.zeros(n)}
         self.push_timer = torch.zeros(n)
         self.feet = FootTimers.zeros(n, debounce=cfg.contact_debounce_steps)
         self.friction = torch.full((n,), spec.FRICTION)
@@ -130,7 +142,7 @@ class LocomotionEnv(VecEnv):
             self._log_episodes(ids, extras["log"], illegal, time_out & ~diverged, diverged)
             self._reset_envs(ids)
             self._patch_state(state, ids)
-        self._advance_timers()
+        self._advance_timers(ids)
         self.state = state
         return self._observations(state), reward, done, extras
 
@@ -226,13 +238,21 @@ class LocomotionEnv(VecEnv):
 
     # -- commands, pushes -------------------------------------------------------------------------
 
-    def _advance_timers(self) -> None:
+    def _advance_timers(self, just_reset: torch.Tensor) -> None:
         c = self.cfg.commands
-        self.command_timer -= self.dt
+        # A target drawn at a reset in this step starts its resample_s from the next step.
+        tick = torch.full_like(self.command_timer, self.dt)
+        tick[just_reset] = 0.0
+        self.command_timer -= tick
         due = (self.command_timer <= 0).nonzero().squeeze(1)
         if len(due):
+            segments = c.curriculum_score == "segment"
+            if segments:
+                self._close_segments(due)
             self.command_target[due] = self._sample_targets(len(due))
             self.command_timer[due] = c.resample_s
+            if segments:
+                self._open_segments(due)
         target = self.command_target.clone()
         waiting = self.episode_length_buf.float() * self.dt < self.yaw_start
         target[:, 2] *= ~waiting
@@ -265,12 +285,10 @@ class LocomotionEnv(VecEnv):
         c = self.cfg.commands
         scores: dict[str, float | None] = {}
         if c.curriculum:
-            for key, term in (("lin", "track_lin_vel_xy_exp"), ("ang", "track_ang_vel_z_exp")):
+            for key, term in TRACKING:
                 weight = self.reward_terms[term].weight if term in self.reward_terms else 0.0
                 n = self._score_counts[key]
-                scores[key] = (
-                    self._score_sums[key] / n / (weight * self.cfg.episode_length_s) if weight and n else None
-                )
+                scores[key] = self._score_sums[key] / n if weight and n else None
             before = (self.curriculum.lin_fraction, self.curriculum.ang_fraction)
             self.curriculum.update(c, scores["lin"], scores["ang"])
             self._epoch["lin"] += int(self.curriculum.lin_fraction != before[0])
@@ -349,24 +367,47 @@ class LocomotionEnv(VecEnv):
         self.lin_accel[ids] = self._uniform(k, c.lin_accel)
         self.yaw_accel[ids] = self._uniform(k, c.yaw_accel)
         self.yaw_start[ids] = self._uniform(k, c.yaw_delay_s)
-        for key in ("lin", "ang"):
-            self._start_epoch[key][ids] = self._epoch[key]
         self.push_timer[ids] = self._push_interval(k)
         for s in self.episode_sums.values():
             s[ids] = 0.0
+        self._open_segments(ids)
+
+    def _open_segments(self, ids: torch.Tensor) -> None:
+        """Start the curriculum segment of robots whose target was just drawn (reset or resample)."""
+        self._seg_t0[ids] = self.episode_length_buf[ids].float() * self.dt
+        for key, term in TRACKING:
+            self._start_epoch[key][ids] = self._epoch[key]
+            if term in self.episode_sums:
+                self._seg_base[key][ids] = self.episode_sums[term][ids]
+
+    def _close_segments(self, ids: torch.Tensor, fell: torch.Tensor | None = None) -> None:
+        """Score the ending segments of ``ids``: tracking reward over its maximum. A segment that
+        ran its course (new target, time-out) is scored over its length; one cut by a fall (``fell``)
+        over the length it would have run, so the fall loses the rest. With fresh scores, only
+        segments whose targets were drawn under the current range count."""
+        c = self.cfg.commands
+        elapsed = self.episode_length_buf[ids].float() * self.dt - self._seg_t0[ids]
+        if fell is not None and fell.any():
+            left = self.cfg.episode_length_s - self._seg_t0[ids]
+            if c.curriculum_score == "segment":
+                left = torch.minimum(left, torch.tensor(c.resample_s))
+            elapsed = torch.where(fell, left, elapsed)
+        for key, term in TRACKING:
+            scored = torch.ones(len(ids), dtype=torch.bool)
+            if c.curriculum_fresh_scores:  # only targets drawn under the current range
+                scored = self._start_epoch[key][ids] == self._epoch[key]
+            weight = self.reward_terms[term].weight if term in self.reward_terms else 0.0
+            if weight:
+                gained = self.episode_sums[term][ids] - self._seg_base[key][ids]
+                self._score_sums[key] += float((gained / (weight * elapsed.clamp_min(self.dt)))[scored].sum())
+            self._score_counts[key] += int(scored.sum())
 
     def _log_episodes(self, ids, log: dict, illegal, time_out, diverged) -> None:
         seconds = self.cfg.episode_length_s
         for name, s in self.episode_sums.items():
             log[f"Episode_Reward/{name}"] = float(s[ids].mean()) / seconds
             self.recent_rewards[name] = log[f"Episode_Reward/{name}"]
-        for key, term in (("lin", "track_lin_vel_xy_exp"), ("ang", "track_ang_vel_z_exp")):
-            scored = ids
-            if self.cfg.commands.curriculum_fresh_scores:  # only episodes run under the current range
-                scored = ids[self._start_epoch[key][ids] == self._epoch[key]]
-            if term in self.episode_sums:
-                self._score_sums[key] += float(self.episode_sums[term][scored].sum())
-            self._score_counts[key] += len(scored)
+        self._close_segments(ids, fell=illegal[ids] | diverged[ids])
         log["Episode_Termination/illegal_contact"] = int(illegal[ids].sum())
         log["Episode_Termination/time_out"] = int(time_out[ids].sum())
         n_div = int(diverged[ids].sum())

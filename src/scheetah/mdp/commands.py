@@ -44,6 +44,12 @@ class CommandConfig:
     """Score only episodes that started under the current range. Off, episodes begun under a
     narrower range keep the score high for up to one episode after a growth step, and the range
     races ahead several steps at once (seen: 0.8 to 3.2 m/s in a few iterations, then a stall)."""
+    curriculum_score: str = "episode"
+    """What one curriculum score covers: ``episode`` (the paper: an ended episode's tracking reward
+    over its maximum) or ``segment`` (one command target's ``resample_s``, or less where the
+    episode's end cuts it; a fall still loses the rest of its segment). With fresh scores a growth
+    step waits for one whole episode (20 s: 42 iterations of 24 steps) under ``episode`` and for one
+    segment (10 s) under ``segment``."""
     lin_threshold: float = 0.8
     """Linear range grows while the mean episodic linear tracking reward exceeds this share of its
     maximum."""
