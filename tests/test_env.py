@@ -309,3 +309,27 @@ def test_an_unknown_curriculum_score_is_refused():
 
     with pytest.raises(ValueError, match="curriculum_score"):
         LocomotionEnv(quiet(commands=CommandConfig(curriculum_score="stride")))
+
+
+def test_random_episode_start_spreads_the_ends_and_scores_what_is_left():
+    """rsl-rl's init_at_random_ep_len: episodes end spread over time, and the curriculum scores a
+    first episode over the part the robot ran (1.0 here), not over a whole episode (0.1)."""
+    from scheetah.mdp import rewards as R
+    from scheetah.mdp.commands import CommandConfig
+
+    always = {"track_lin_vel_xy_exp": R.RewardTerm(R.track_lin_vel_xy_exp, 1.0, {"std": 100.0})}
+    commands = CommandConfig(lin_vel_x=(0.0, 1.0), curriculum=True)
+    env = LocomotionEnv(quiet(num_envs=64, episode_length_s=0.2, commands=commands, rewards=always))
+    env.randomize_episode_lengths()  # 10-step episodes: each robot at step 0..9 of its first one
+    lengths = env.episode_length_buf.clone()
+    assert 0 <= int(lengths.min()) and int(lengths.max()) <= 9 and len(set(lengths.tolist())) >= 8
+    ends = []
+    for _ in range(10):
+        before = env.episode_length_buf.clone()
+        env.step(torch.zeros(64, 15))
+        ended = int((before == 9).sum())  # the robots whose last step this was
+        ends.append(ended)
+        if ended:
+            assert env.update_curriculum()["Curriculum/lin_score"] == pytest.approx(1.0, abs=1e-4)
+            break
+    assert ends[-1] == int((lengths == 9).sum()) > 0  # the first ends come after 1 step, not 10

@@ -372,6 +372,17 @@ class LocomotionEnv(VecEnv):
             s[ids] = 0.0
         self._open_segments(ids)
 
+    def randomize_episode_lengths(self) -> None:
+        """Move every robot to a random point of its current episode (rsl-rl's
+        ``init_at_random_ep_len``) so that episodes end spread over time. The curriculum scores
+        what is left of each episode over what is left (its segments restart here)."""
+        high = int(self.max_episode_length)
+        self.episode_length_buf[:] = torch.randint(0, high, (self.num_envs,), generator=self.generator)
+        self.state.episode_time[:] = self.episode_length_buf.float() * self.dt
+        for s in self.episode_sums.values():
+            s.zero_()
+        self._open_segments(torch.arange(self.num_envs))
+
     def _open_segments(self, ids: torch.Tensor) -> None:
         """Start the curriculum segment of robots whose target was just drawn (reset or resample)."""
         self._seg_t0[ids] = self.episode_length_buf[ids].float() * self.dt

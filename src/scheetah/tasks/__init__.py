@@ -32,6 +32,11 @@ class TaskConfig:
     """Checkpoint of the same robot whose networks (and observation normaliser) start this run: a
     warm start from an easier task. Empty: random initial networks. Optimizer, curriculum and
     iteration count start fresh."""
+    random_episode_start: bool = True
+    """Start each robot's first episode at a random point of its length (rsl-rl's
+    ``init_at_random_ep_len``, which Isaac Lab's training script sets), so that episodes end spread
+    over the iterations instead of all together: the curriculum is then scored every iteration,
+    also right after a resume."""
 
 
 def run_rewards() -> dict[str, R.RewardTerm]:

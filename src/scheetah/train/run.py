@@ -377,6 +377,8 @@ def train(cfg: TaskConfig, run_dir: Path, resume: bool = False, show_progress: b
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     t0 = time.time()
+    if cfg.random_episode_start:
+        env.randomize_episode_lengths()
     try:
         runner.learn(remaining)
     except _Stop:
