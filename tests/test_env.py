@@ -311,9 +311,10 @@ def test_an_unknown_curriculum_score_is_refused():
         LocomotionEnv(quiet(commands=CommandConfig(curriculum_score="stride")))
 
 
-def test_random_episode_start_spreads_the_ends_and_scores_what_is_left():
-    """rsl-rl's init_at_random_ep_len: episodes end spread over time, and the curriculum scores a
-    first episode over the part the robot ran (1.0 here), not over a whole episode (0.1)."""
+def test_random_episode_start_spreads_the_ends_and_leaves_the_cut_episodes_unscored():
+    """rsl-rl's init_at_random_ep_len: episodes end spread over time. The cut first episodes are
+    not scored (a robot that ran a few steps of standing tracks perfectly and would grow the range
+    at once); the episodes begun after them are, as they end."""
     from scheetah.mdp import rewards as R
     from scheetah.mdp.commands import CommandConfig
 
@@ -323,13 +324,12 @@ def test_random_episode_start_spreads_the_ends_and_scores_what_is_left():
     env.randomize_episode_lengths()  # 10-step episodes: each robot at step 0..9 of its first one
     lengths = env.episode_length_buf.clone()
     assert 0 <= int(lengths.min()) and int(lengths.max()) <= 9 and len(set(lengths.tolist())) >= 8
-    ends = []
-    for _ in range(10):
+    ends, fractions = [], []
+    for _ in range(12):
         before = env.episode_length_buf.clone()
         env.step(torch.zeros(64, 15))
-        ended = int((before == 9).sum())  # the robots whose last step this was
-        ends.append(ended)
-        if ended:
-            assert env.update_curriculum()["Curriculum/lin_score"] == pytest.approx(1.0, abs=1e-4)
-            break
-    assert ends[-1] == int((lengths == 9).sum()) > 0  # the first ends come after 1 step, not 10
+        ends.append(int((before == 9).sum()))  # the robots whose last step this was
+        fractions.append(round(env.update_curriculum()["Curriculum/lin_fraction"], 3))
+    assert ends[:10] == [int((lengths == 9 - k).sum()) for k in range(10)]  # spread, one group a step
+    assert fractions[:10] == [0.1] * 10  # the cut episodes: not scored
+    assert fractions[10] == 0.2  # the first whole episodes (begun at step 1) end at step 11: grow

@@ -374,14 +374,18 @@ class LocomotionEnv(VecEnv):
 
     def randomize_episode_lengths(self) -> None:
         """Move every robot to a random point of its current episode (rsl-rl's
-        ``init_at_random_ep_len``) so that episodes end spread over time. The curriculum scores
-        what is left of each episode over what is left (its segments restart here)."""
+        ``init_at_random_ep_len``) so that episodes end spread over time. These cut first episodes
+        are not scored by the curriculum: one that runs only the last steps of an episode, standing
+        while its command ramps up from zero, tracks perfectly (seen: the range grew a step at
+        once when they were scored)."""
         high = int(self.max_episode_length)
         self.episode_length_buf[:] = torch.randint(0, high, (self.num_envs,), generator=self.generator)
         self.state.episode_time[:] = self.episode_length_buf.float() * self.dt
         for s in self.episode_sums.values():
             s.zero_()
         self._open_segments(torch.arange(self.num_envs))
+        for key, _ in TRACKING:
+            self._start_epoch[key][:] = -1  # no range's epoch: never fresh
 
     def _open_segments(self, ids: torch.Tensor) -> None:
         """Start the curriculum segment of robots whose target was just drawn (reset or resample)."""

@@ -35,8 +35,9 @@ class TaskConfig:
     random_episode_start: bool = True
     """Start each robot's first episode at a random point of its length (rsl-rl's
     ``init_at_random_ep_len``, which Isaac Lab's training script sets), so that episodes end spread
-    over the iterations instead of all together: the curriculum is then scored every iteration,
-    also right after a resume."""
+    over the iterations instead of all together, and the curriculum, which scores only episodes
+    begun under the current range, is scored every iteration instead of once per episode length.
+    The cut first episodes are not scored."""
 
 
 def run_rewards() -> dict[str, R.RewardTerm]:
