@@ -241,9 +241,8 @@ class LocomotionEnv(VecEnv):
     def _advance_timers(self, just_reset: torch.Tensor) -> None:
         c = self.cfg.commands
         # A target drawn at a reset in this step starts its resample_s from the next step.
-        tick = torch.full_like(self.command_timer, self.dt)
-        tick[just_reset] = 0.0
-        self.command_timer -= tick
+        self.command_timer -= self.dt
+        self.command_timer[just_reset] += self.dt
         due = (self.command_timer <= 0).nonzero().squeeze(1)
         if len(due):
             segments = c.curriculum_score == "segment"
