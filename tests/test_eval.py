@@ -215,6 +215,17 @@ def test_report_judges_each_target_of_the_spine_policies():
         results, Path(".")
     )
     assert targets({})[0][-1] == "no policy"
+    # the speed table names the stride and the busiest motor at the top target
+    results["speed-rigid"]["gait_detail"] = {"stride_s": 0.125, "stride_hz": 8.0}
+    results["speed-rigid"]["busiest_motor"] = {
+        "joint": "FR_calf",
+        "at_torque_limit": 0.52,
+        "speed_p99": 19.0,
+        "speed_p99_of_limit": 19.0 / 21.0,
+    }
+    table = render(results, Path("."))
+    assert "| 0.12 s (8.0 Hz) |" in table
+    assert "FR_calf: 52 % of the time on the torque-speed line, p99 speed 19.0 of 21 rad/s" in table
 
 
 def test_righting_writes_its_plot_traces_and_video(zero_policy, tmp_path):
@@ -304,3 +315,44 @@ def test_a_sweep_goes_on_past_a_target_no_trial_holds():
     assert not sweep_over([1.0, 1.5, 1.95], upright)  # still rising
     assert sweep_over([1.0, 2.0, 2.05, 2.08], upright)  # 2.05 and 2.08 < 2.0 + 0.1
     assert sweep_over([0.0, 0.0, 0.0], upright)  # a policy that stands still
+
+
+def test_motor_load_on_the_torque_speed_line():
+    from scheetah.eval.motors import available_torque, busiest, load
+    from scheetah.robot import spec
+
+    leg = spec.LEG_MOTOR  # 33.5 N·m stall, 21 rad/s no-load
+    # driving at half the no-load speed leaves half the stall torque; braking keeps all of it
+    assert available_torque(np.array([5.0]), np.array([10.5]), leg) == pytest.approx([16.75])
+    assert available_torque(np.array([-5.0]), np.array([10.5]), leg) == pytest.approx([33.5])
+    assert available_torque(np.array([5.0]), np.array([30.0]), leg) == pytest.approx([0.0])
+    # four samples of a calf: on the line (16.75 at 10.5), below it, braking at stall, at rest below
+    vel = np.array([[10.5, 0.0], [10.5, 0.0], [-10.5, 0.0], [0.0, 0.0]])
+    tau = np.array([[16.75, 0.0], [8.0, 0.0], [33.5, 0.0], [20.0, 49.0]])
+    loads = load(vel, tau, ("FL_calf", "pitch_spine"))
+    assert loads["FL_calf"]["at_torque_limit"] == pytest.approx(0.5)
+    assert loads["FL_calf"]["speed_p99_of_limit"] == pytest.approx(10.5 / 21.0)
+    assert loads["pitch_spine"]["at_torque_limit"] == pytest.approx(0.25)  # 49 of 50 at rest
+    assert busiest(loads)[0] == "FL_calf"
+
+
+def test_motor_limit_agrees_with_the_model():
+    """The instrument's line is the one the MuJoCo motors follow: a large position error at a given
+    speed gets exactly the torque ``available_torque`` allows."""
+    import mujoco
+
+    from scheetah.eval.motors import available_torque, motor
+    from scheetah.robot import build
+
+    model = build.load_model("spine")
+    for joint in ("RL_thigh", "pitch_spine"):
+        aid, jid = model.actuator(joint).id, model.joint(joint).id
+        for speed, error in ((6.0, 1.0), (12.0, 1.0), (6.0, -1.0)):
+            data = mujoco.MjData(model)
+            mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+            data.qvel[model.jnt_dofadr[jid]] = speed
+            data.ctrl[aid] = data.qpos[model.jnt_qposadr[jid]] + error
+            mujoco.mj_forward(model, data)
+            tau = float(data.actuator_force[aid])
+            expect = float(available_torque(np.array([tau]), np.array([speed]), motor(joint))[0])
+            assert abs(tau) == pytest.approx(expect, rel=0.01), (joint, speed, error)

@@ -203,6 +203,22 @@ def targets(r: dict) -> list[tuple[str, str, str, str, str]]:
     return rows
 
 
+def _stride(x: dict | None) -> str:
+    g = (x or {}).get("gait_detail") or {}
+    return f"{g['stride_s']:.2f} s ({g['stride_hz']:.1f} Hz)" if g.get("stride_s") else "—"
+
+
+def _busiest(x: dict | None) -> str:
+    b = (x or {}).get("busiest_motor")
+    if not b:
+        return "—"
+    limit = b["speed_p99"] / b["speed_p99_of_limit"] if b["speed_p99_of_limit"] else 0.0
+    return (
+        f"{b['joint']}: {100 * b['at_torque_limit']:.0f} % of the time on the torque-speed line, "
+        f"p99 speed {b['speed_p99']:.1f} of {limit:.0f} rad/s"
+    )
+
+
 def _num(v, fmt="{:.2f}") -> str:
     return "—" if v is None else fmt.format(v)
 
@@ -230,8 +246,9 @@ def render(results: dict, out: Path) -> str:
         lines += [
             "## Top speed (m/s)",
             "",
-            "| | here | paper, MuJoCo | paper, Isaac | gait here | pitch range here (rad) |",
-            "| --- | --- | --- | --- | --- | --- |",
+            "| | here | paper, MuJoCo | paper, Isaac | gait here | stride here | pitch range here (rad) "
+            "| busiest motor here |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- |",
         ]
         for robot in ("spine", "rigid"):
             x = r.get(f"speed-{robot}")
@@ -240,8 +257,14 @@ def render(results: dict, out: Path) -> str:
             pitch_s = f"[{pitch[0]:.2f}, {pitch[1]:.2f}]" if pitch else "—"
             lines.append(
                 f"| {robot} | {_num(x and x['top_speed'])} | {p['mujoco']} | {p['isaac']} | "
-                f"{x['gait'] if x else 'no policy'} | {pitch_s} |"
+                f"{x['gait'] if x else 'no policy'} | {_stride(x)} | {pitch_s} | {_busiest(x)} |"
             )
+        lines += [
+            "",
+            "Stride and busiest motor at the highest target most trials held. The busiest motor is the "
+            "joint most often at 95 % of the torque its DC motor's torque-speed line allows, with its "
+            "99th-percentile speed against the no-load speed.",
+        ]
         lines += [""] + _plots(out, "speed", r)
     if "turn-spine" in r or "turn-rigid" in r:
         lines += [

@@ -40,6 +40,10 @@ class Trace:
     """(N,) the robot fell at least once (a fall resets it)."""
     qpos: np.ndarray
     """(T, nq) the first robot's MuJoCo state, for rendering."""
+    joint_vel: np.ndarray | None = None
+    """(T, N, A) joint velocities at the end of each control step, rad/s (MuJoCo engine)."""
+    joint_torque: np.ndarray | None = None
+    """(T, N, A) motor torques at the end of each control step, N·m (MuJoCo engine)."""
 
 
 def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, wz: float, accel: float,
@@ -61,9 +65,8 @@ def run(policy: Policy, env: LocomotionEnv, seconds: float, tick=None) -> Trace:
     """``seconds`` of the policy in ``env``; ``tick(dt)`` after every control step (a progress bar)."""
     steps = int(round(seconds / env.dt))
     obs = env.get_observations()
-    rows: dict[str, list] = {
-        k: [] for k in ("vx", "wz", "v_world", "upright", "command", "joint_pos", "contact", "qpos")
-    }
+    keys = "vx wz v_world upright command joint_pos joint_vel joint_torque contact qpos".split()
+    rows: dict[str, list] = {k: [] for k in keys}
     fell = np.zeros(env.num_envs, dtype=bool)
     for _ in range(steps):
         actions = torch.from_numpy(policy(obs["policy"].numpy()))
@@ -76,6 +79,8 @@ def run(policy: Policy, env: LocomotionEnv, seconds: float, tick=None) -> Trace:
         rows["upright"].append((-s.gravity_b[:, 2]).numpy().copy())
         rows["command"].append(s.command.numpy().copy())
         rows["joint_pos"].append(s.joint_pos.numpy().copy())
+        rows["joint_vel"].append(s.joint_vel.numpy().copy())
+        rows["joint_torque"].append(s.joint_torque.numpy().copy())
         rows["contact"].append(np.swapaxes(env._last_rec[:, :, env.sim.foot_found] > 0, 0, 1))
         rows["qpos"].append(np.array(env.sim.qpos[0]))
         if tick:

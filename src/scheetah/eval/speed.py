@@ -8,7 +8,8 @@ stayed upright) and whose speed's standard deviation over the window is under 15
 trial's top speed is its highest held achieved speed (each target is its own run from a stand, so a
 robot that surges at a slow target still counts at a faster one); the top speed is the median over
 trials (robots with their own observation-noise draws). At that target: the spine angle ranges and
-the gait."""
+the gait, and how hard the gait drives each motor (speed against the no-load speed, time on the
+torque-speed line; ``eval.motors``)."""
 
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from scheetah.eval import motors
 from scheetah.eval.gait import analyse, diagram
 from scheetah.eval.progress import start
 from scheetah.eval.rollout import Trace, eval_env, run
@@ -186,6 +188,11 @@ def evaluate(cfg: SpeedConfig, progress=None) -> dict:
         result["gait"] = Counter(g["gait"] for g in gaits).most_common(1)[0][0]
         result["gait_detail"] = gaits[0]
         result["at_target"] = row["target"]
+        if trace.joint_vel is not None:
+            loads = motors.load(trace.joint_vel[-n:][:, who], trace.joint_torque[-n:][:, who], names)
+            result["motors"] = loads
+            name, busy = motors.busiest(loads)
+            result["busiest_motor"] = {"joint": name, **busy}
         _plots(trace, row, names, out, policy)
         if cfg.video and cfg.engine == "mujoco":
             from scheetah.eval.rollout import video
