@@ -166,6 +166,27 @@ def test_figure8_path_and_a_five_centimetre_offset():
     assert path_error(path) == pytest.approx(0.0, abs=1e-4)  # chords of the 1 cm polyline
 
 
+def test_figure8_pursuit_gain_asks_an_arc_its_own_yaw_rate():
+    """A robot on the right arc (clockwise, R = 1 m), facing along it: the default gain commands
+    v_x / R, the yaw rate the arc needs; the old fixed gain of 3 asked for 0.75 of 2 rad/s."""
+    from scheetah.eval.figure8 import Figure8Config, Tracker, heading_error, path_points, pursuit_gain
+
+    path = path_points()
+    tracker = Tracker(path, 1)
+    centre = np.array([np.sqrt(5), 0.0])
+    xy = centre + np.array([[0.0, 1.0]])  # the top of the right circle, on the arc
+    for p in path[: int(np.argmin(np.linalg.norm(path - xy, axis=1))) + 1 : 20]:
+        tracker.update(p[None])  # progress along the first straight and onto the arc
+    tracker.update(xy)
+    yaw = np.array([0.0])  # clockwise at the top: facing +x
+    error = heading_error(tracker, xy, yaw, 0.5)
+    cfg = Figure8Config()
+    assert pursuit_gain(cfg, 2.0) == pytest.approx(8.0)
+    assert pursuit_gain(cfg, 2.0) * error[0] == pytest.approx(-2.0, rel=0.03)  # right turn: negative
+    assert pursuit_gain(Figure8Config(gain=3.0), 2.0) * error[0] == pytest.approx(-0.75, rel=0.03)
+    assert Figure8Config(gain=-1.0).problem() and Figure8Config(lookahead=0.0).problem()
+
+
 def test_figure8_on_the_zero_policy_never_finishes(zero_policy, tmp_path):
     from scheetah.eval.figure8 import Figure8Config, evaluate
 

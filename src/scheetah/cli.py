@@ -470,9 +470,10 @@ def build_parser() -> argparse.ArgumentParser:
     fig8 = esub.add_parser(
         "figure8",
         help="lap time, path error and speed error on the paper's figure-8 (paper IV-B.2)",
-        description="The figure-8 of two R = 1 m arcs joined by two crossing 4 m straights; constant v_x, "
-        "a proportional controller (--gain) on the heading error to a --lookahead point gives the yaw-rate "
-        "command. One lap from the crossing per speed. Writes results.json and figure8.png.",
+        description="The figure-8 of two R = 1 m arcs joined by two crossing 4 m straights; constant "
+        "v_x, a proportional controller (--gain; default pure pursuit's 2 v_x / lookahead) on the "
+        "heading error to a --lookahead point gives the yaw-rate command. One lap from the crossing "
+        "per speed. Writes results.json and figure8.png.",
     )
     add_config_args(fig8, Figure8Config)
     fig8.set_defaults(func=_cmd_eval)

@@ -6,6 +6,13 @@ the crossing facing along the first straight, gets a constant v_x command, and a
 controller turns the heading error towards a look-ahead point on the path into the ω_z command:
 ω_z = clip(gain · error, ±max_yaw_rate). One lap from the crossing; reported: the lap time, the
 average distance from the path and the average |horizontal speed − v_x|.
+
+The paper gives no gain. The default is pure pursuit's, 2 v_x / lookahead: on an arc of radius R a
+robot on the path sees the look-ahead point at an error of about lookahead / 2R, and this gain turns
+that error into exactly v_x / R, the yaw rate the arc needs. A fixed gain does not: with gain 3 and
+a 0.5 m look-ahead at 2 m/s the command on the path is 0.75 rad/s of the 2 rad/s needed, so the
+robot settles outside the arc until the error makes up the rest (measured: 0.161 m average error
+for policies/turn-rigid at gain 3, 0.032 m at 8).
 """
 
 from __future__ import annotations
@@ -115,8 +122,9 @@ class Figure8Config:
     spine) and must match the policy's otherwise."""
     speeds: str = "1.0,1.5,2.0,2.5"
     """Forward commands, m/s, comma-separated."""
-    gain: float = 3.0
-    """Proportional gain from heading error (rad) to yaw-rate command (rad/s)."""
+    gain: float = 0.0
+    """Proportional gain from heading error (rad) to yaw-rate command (rad/s); 0: pure pursuit's
+    2 v_x / lookahead, which follows an arc with no steady error (see the module docstring)."""
     lookahead: float = 0.5
     """Distance along the path of the point the heading aims at, m."""
     max_yaw_rate: float = 8.0
@@ -142,13 +150,28 @@ class Figure8Config:
             return f"--speeds must be comma-separated numbers, got {self.speeds!r}"
         if self.engine != "mujoco":
             return f"--engine {self.engine}: the figure-8 runs in MuJoCo only, as in the paper"
-        if not speeds or min(speeds) <= 0 or self.trials < 1 or self.gain <= 0 or self.timeout_s <= 0:
-            return "--speeds, --trials, --gain and --timeout-s must be positive"
+        if not speeds or min(speeds) <= 0 or self.trials < 1 or self.timeout_s <= 0 or self.lookahead <= 0:
+            return "--speeds, --trials, --lookahead and --timeout-s must be positive"
+        if self.gain < 0:
+            return "--gain must be positive, or 0 for pure pursuit's 2 v_x / lookahead"
         return None
+
+
+def heading_error(tracker: Tracker, xy: np.ndarray, yaw: np.ndarray, lookahead: float) -> np.ndarray:
+    """Angle from each robot's heading to the path point ``lookahead`` metres past its progress, in
+    (-π, π]; call ``tracker.update(xy)`` first."""
+    aim = tracker.lookahead(lookahead) - xy
+    return (np.arctan2(aim[:, 1], aim[:, 0]) - yaw + np.pi) % (2 * np.pi) - np.pi
+
+
+def pursuit_gain(cfg: Figure8Config, vx: float) -> float:
+    """The controller's gain at forward speed ``vx``: ``cfg.gain``, or pure pursuit's when it is 0."""
+    return cfg.gain or 2.0 * vx / cfg.lookahead
 
 
 def lap(policy: Policy, cfg: Figure8Config, vx: float, tick=None) -> dict:
     heading = start_heading()
+    gain = pursuit_gain(cfg, vx)
     env = eval_env(policy, cfg.trials, cfg.timeout_s, vx, 0.0, 0.0, accel=2.0, seed=cfg.seed)
     env.cfg.heading, env.cfg.random_heading = heading, False
     env.cfg.commands.yaw_accel = (50.0, 50.0)  # the controller's command takes effect at once
@@ -169,9 +192,8 @@ def lap(policy: Policy, cfg: Figure8Config, vx: float, tick=None) -> dict:
         dist = tracker.update(xy)
         forward = quat_rotate(s.base_quat, torch.tensor([[1.0, 0.0, 0.0]]).expand(cfg.trials, 3)).numpy()
         yaw = np.arctan2(forward[:, 1], forward[:, 0])
-        aim = tracker.lookahead(cfg.lookahead) - xy
-        error = (np.arctan2(aim[:, 1], aim[:, 0]) - yaw + np.pi) % (2 * np.pi) - np.pi
-        wz = np.clip(cfg.gain * error, -cfg.max_yaw_rate, cfg.max_yaw_rate)
+        error = heading_error(tracker, xy, yaw, cfg.lookahead)
+        wz = np.clip(gain * error, -cfg.max_yaw_rate, cfg.max_yaw_rate)
         env.command_target[:, 2] = torch.from_numpy(wz).float()
         speed = np.linalg.norm(np.array(env.sim.qvel[:, :2]), axis=1)
         for i in np.flatnonzero(~done):
@@ -202,6 +224,7 @@ def lap(policy: Policy, cfg: Figure8Config, vx: float, tick=None) -> dict:
         else None,
         "completed": int(ok.sum()),
         "trials": cfg.trials,
+        "gain": gain,
         "xy": np.array(xy_log)[:, 0],
         "qpos": np.array(qpos_log),
     }
