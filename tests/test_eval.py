@@ -244,7 +244,13 @@ def test_report_judges_each_target_of_the_spine_policies():
         "speed_p99": 19.0,
         "speed_p99_of_limit": 19.0 / 21.0,
     }
+    results["speed-rigid"]["targets"] = [
+        {"target": 1.0, "stride_hz": 7.14},
+        {"target": 1.5, "stride_hz": None},  # no gait there: left out
+        {"target": 2.0, "stride_hz": 7.4},
+    ]
     table = render(results, Path("."))
+    assert "- Stride frequency of rigid by target (m/s → Hz): 1.0 → 7.1, 2.0 → 7.4." in table
     assert "| 0.12 s (8.0 Hz) |" in table
     assert "FR_calf: 52 % of the time on the torque-speed line, p99 speed 19.0 of 21 rad/s" in table
 

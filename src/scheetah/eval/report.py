@@ -265,6 +265,11 @@ def render(results: dict, out: Path) -> str:
             "joint most often at 95 % of the torque its DC motor's torque-speed line allows, with its "
             "99th-percentile speed against the no-load speed.",
         ]
+        for robot in ("spine", "rigid"):
+            rows = [t for t in (r.get(f"speed-{robot}") or {}).get("targets", []) if t.get("stride_hz")]
+            if rows:
+                cells = ", ".join(f"{t['target']:.1f} → {t['stride_hz']:.1f}" for t in rows)
+                lines.append(f"- Stride frequency of {robot} by target (m/s → Hz): {cells}.")
         lines += [""] + _plots(out, "speed", r)
     if "turn-spine" in r or "turn-rigid" in r:
         lines += [

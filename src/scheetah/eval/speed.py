@@ -133,7 +133,12 @@ def _target_run(policy: Policy, cfg: SpeedConfig, target: float, tick=None) -> t
     v = trace.v_world[-n:, :, 0]  # robots start facing +x
     mean, std = window_stats(v)
     ok = held(mean, std, trace.fell, trace.upright[-n:].min(0))
-    return trace, {"target": target, "achieved": mean, "std": std, "held": ok, "window_steps": n}
+    # the gait of the first trial that held (else trial 0): how stride and gait change with speed
+    who = int(np.flatnonzero(ok)[0]) if ok.any() else 0
+    substeps = len(trace.contact) // len(trace.t)
+    g = analyse(trace.contact[-n * substeps :, who], trace.physics_dt)
+    gait = {"gait": g["gait"], "stride_hz": g.get("stride_hz")}
+    return trace, {"target": target, "achieved": mean, "std": std, "held": ok, "window_steps": n, **gait}
 
 
 def evaluate(cfg: SpeedConfig, progress=None) -> dict:
@@ -163,6 +168,8 @@ def evaluate(cfg: SpeedConfig, progress=None) -> dict:
                 "target": r["target"],
                 "achieved_mean": float(r["achieved"].mean()),
                 "held": int(r["held"].sum()),
+                "gait": r["gait"],
+                "stride_hz": r["stride_hz"],
             }
             for r in rows
         ],
