@@ -148,6 +148,8 @@ def test_turn_on_the_zero_policy_turns_nothing(zero_policy, tmp_path):
     result = evaluate(cfg)
     assert result["in_place"] == 0.0 and result["moving"] == 0.0
     assert (tmp_path / "turn.png").exists()
+    first = result["in_place_targets"][0]  # a robot that stands still does not hold 1 rad/s
+    assert first["target"] == 1.0 and first["held"] == 0 and abs(first["achieved_mean"]) < 0.3
 
 
 def test_figure8_path_and_a_five_centimetre_offset():

@@ -85,7 +85,7 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
         n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
         mean, std = window_stats(trace.wz[-n:])
         ok = held(mean, std, trace.fell, trace.upright[-n:].min(0))
-        rows.append({"target": target, "achieved": mean, "held": ok})
+        rows.append({"target": target, "achieved": mean, "std": std, "held": ok, "fell": trace.fell})
         bar(f"v_x {vx:.1f}, ω {target:.1f} rad/s: held by {int(ok.sum())} of {cfg.trials}")
         if ok.sum() * 2 >= cfg.trials:
             spine = {j: [float(np.median(trace.joint_pos[-n:, ok, names.index(j)].min(0))),
@@ -119,6 +119,17 @@ def evaluate(cfg: TurnConfig, progress=None) -> dict:
         result[name] = c["max_yaw_rate"]
         result[f"{name}_trials"] = c["trials"]
         result[f"{name}_spine_ranges"] = c["last"]["spine_ranges"] if c["last"] else None
+        # why a target was or was not held: each target's mean yaw rate, its wobble and the falls
+        result[f"{name}_targets"] = [
+            {
+                "target": r["target"],
+                "achieved_mean": float(r["achieved"].mean()),
+                "wobble": float(np.mean(r["std"] / np.maximum(np.abs(r["achieved"]), 1e-9))),
+                "held": int(r["held"].sum()),
+                "fell": int(r["fell"].sum()),
+            }
+            for r in c["targets"]
+        ]
     result["config"] = asdict(cfg)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
