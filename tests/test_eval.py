@@ -244,6 +244,7 @@ def test_report_judges_each_target_of_the_spine_policies():
         "joint": "FR_calf",
         "at_torque_limit": 0.52,
         "speed_p99": 19.0,
+        "speed_limit": 21.0,
         "speed_p99_of_limit": 19.0 / 21.0,
     }
     results["speed-rigid"]["targets"] = [

@@ -4,14 +4,21 @@ by moving them further (a longer stride) or differently."""
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
-from scheetah.robot import spec
+from scheetah.robot import build, spec
+
+
+@cache
+def _motors() -> dict[str, spec.Motor]:
+    return {b.joint.name: b.joint.motor for b in build.iter_bodies(spec.robot()) if b.joint}
 
 
 def motor(joint: str) -> spec.Motor:
-    """The motor driving an actuated joint, by its full name."""
-    return spec.SPINE_MOTOR if joint.endswith("_spine") else spec.LEG_MOTOR
+    """The motor driving an actuated joint, by its full name, as the robot's tree assigns it."""
+    return _motors()[joint]
 
 
 def available_torque(torque: np.ndarray, speed: np.ndarray, m: spec.Motor) -> np.ndarray:
@@ -24,9 +31,9 @@ def available_torque(torque: np.ndarray, speed: np.ndarray, m: spec.Motor) -> np
 
 def load(joint_vel: np.ndarray, joint_torque: np.ndarray, names: tuple[str, ...],
          margin: float = 0.95) -> dict[str, dict[str, float]]:  # fmt: skip
-    """Per joint, over every sample of ``(..., joints)`` arrays: ``speed_p99`` (rad/s), its fraction
-    of the no-load speed ``speed_p99_of_limit``, and ``at_torque_limit``, the fraction of samples
-    whose torque is at least ``margin`` of what the torque-speed line allows."""
+    """Per joint, over every sample of ``(..., joints)`` arrays: ``speed_p99`` (rad/s), the motor's
+    no-load speed ``speed_limit``, their ratio ``speed_p99_of_limit``, and ``at_torque_limit``, the
+    fraction of samples whose torque is at least ``margin`` of what the torque-speed line allows."""
     out = {}
     for j, name in enumerate(names):
         m = motor(name)
@@ -35,6 +42,7 @@ def load(joint_vel: np.ndarray, joint_torque: np.ndarray, names: tuple[str, ...]
         limit = available_torque(tau, v, m)
         out[name] = {
             "speed_p99": p99,
+            "speed_limit": m.no_load_speed,
             "speed_p99_of_limit": p99 / m.no_load_speed,
             "at_torque_limit": float(np.mean(np.abs(tau) >= margin * limit)),
         }

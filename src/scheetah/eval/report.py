@@ -212,10 +212,9 @@ def _busiest(x: dict | None) -> str:
     b = (x or {}).get("busiest_motor")
     if not b:
         return "—"
-    limit = b["speed_p99"] / b["speed_p99_of_limit"] if b["speed_p99_of_limit"] else 0.0
     return (
         f"{b['joint']}: {100 * b['at_torque_limit']:.0f} % of the time on the torque-speed line, "
-        f"p99 speed {b['speed_p99']:.1f} of {limit:.0f} rad/s"
+        f"p99 speed {b['speed_p99']:.1f} of {b['speed_limit']:.0f} rad/s"
     )
 
 
