@@ -185,6 +185,21 @@ def test_trains_with_rsl_rl_and_round_trips(tmp_path):
     assert torch.allclose(a1, a2) and a1.shape == (16, 15)
 
 
+def test_min_noise_std_floors_the_exploration_noise():
+    """ppo.min_noise_std: a policy whose learned std is 0.05 (a collapsed spine joint) samples its
+    actions with std 0.4 when the floor is 0.4, and with its own 0.05 without one."""
+    from scheetah.train.ppo import PPOConfig, make_runner
+
+    env = LocomotionEnv(EnvConfig(num_envs=512, threads=1))
+    obs = env.get_observations()
+    for floor, expected in ((0.0, 0.05), (0.4, 0.4)):
+        ppo = PPOConfig(hidden_dims=(16, 16), init_noise_std=0.05, min_noise_std=floor)
+        actor = make_runner(env, ppo, log_dir=None).alg.actor
+        noise = (actor(obs, stochastic_output=True) - actor(obs)).std(0)
+        assert noise.shape == (15,)
+        assert torch.allclose(noise, torch.full((15,), expected), rtol=0.15), (floor, noise)
+
+
 def test_gymnasium_view_passes_the_checker():
     from gymnasium.utils.env_checker import check_env
 
