@@ -21,9 +21,9 @@ class PPOConfig:
     init_noise_std: float = 1.0
     """Initial standard deviation of the Gaussian action noise."""
     min_noise_std: float = 0.0
-    """Floor on every action's noise standard deviation (0: none, as the paper). The spine joints'
-    noise collapses first (stiff PD: a noisy spine target shakes the whole body): the shipped
-    turn-spine's yaw spine explores with std 0.02, i.e. 0.005 rad, and it stays near one posture."""
+    """Floor on every action's noise standard deviation (0: none, as the paper). The spine joints
+    end with the smallest noise: the shipped turn-spine's yaw spine explores with std 0.02, i.e.
+    0.005 rad, and holds one bend."""
     learning_rate: float = 1e-3
     """Adam step size (adapted to keep the KL near ``desired_kl``)."""
     desired_kl: float = 0.01
@@ -69,8 +69,8 @@ def train_cfg(cfg: PPOConfig) -> dict:
         "class_name": "GaussianDistribution",
         "init_std": cfg.init_noise_std,
         "std_type": "scalar",
-        # rsl-rl clamps the learned std into this range when it samples actions
-        "std_range": (max(cfg.min_noise_std, 1e-6), 1e6),
+        # rsl-rl clamps the learned std into this range (its own floor: 1e-6) when it samples
+        "std_range": (cfg.min_noise_std, 1e6),
     }
     return {
         "num_steps_per_env": cfg.num_steps_per_env,
