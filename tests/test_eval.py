@@ -98,6 +98,25 @@ def test_speed_metrics_on_known_answers():
     m, s = window_stats(surging)
     assert not held(m, s, fell=no[:1], upright_min=np.ones(1)).any()
     assert not held(mean, std, fell=np.array([True, False, False]), upright_min=np.ones(3))[0]
+    # A gait's swing within each stride: 3 ± 0.9 at 5 Hz, sampled at 50 Hz. Raw: std 0.9/√2 = 0.64,
+    # 21 % of the mean, not steady. Averaged over 25 samples (0.5 s = 2.5 strides) only half a
+    # stride is left over: steady.
+    t = np.arange(150) * 0.02
+    striding = (3.0 + 0.9 * np.sin(2 * np.pi * 5.0 * t))[:, None]
+    m, s = window_stats(striding)
+    assert s[0] == pytest.approx(0.9 / np.sqrt(2), rel=0.01) and not held(m, s, no[:1], np.ones(1)).any()
+    m, s = window_stats(striding, smooth=25)
+    assert m[0] == pytest.approx(3.0, abs=0.01) and s[0] < 0.05 * 3.0
+    assert held(m, s, no[:1], np.ones(1)).all()
+    # A speed that falls from 4 to 2 m/s across the window stays unsteady after averaging: the
+    # ramp's std is its range / √12, 0.58 raw, 1.68 / √12 = 0.48 (16 % of 3) over the 126 averages.
+    falling = np.linspace(4.0, 2.0, 150)[:, None]
+    m, s = window_stats(falling, smooth=25)
+    assert s[0] == pytest.approx(2.0 * 125 / 149 / np.sqrt(12), rel=0.02)
+    assert not held(m, s, no[:1], np.ones(1)).any()
+    # A standing robot's steady drift of 5 cm/s holds no target.
+    m, s = window_stats(np.full((150, 1), 0.05), smooth=25)
+    assert s[0] == pytest.approx(0.0, abs=1e-12) and not held(m, s, no[:1], np.ones(1)).any()
     # per trial: the best target it held; a miss at a slower target (its own run) does not count
     achieved = np.array([[1.0, 1.1], [1.6, 1.4], [2.1, 2.2]])
     ok = np.array([[True, False], [True, False], [False, True]])

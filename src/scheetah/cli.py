@@ -445,8 +445,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="the top speed a policy holds, its spine ranges and gait there (paper IV-A)",
         description="From a stand the forward command ramps at --accel to a target and holds --hold-s; "
         "targets rise by --step until every trial falls or the speed saturates (two targets in a row add "
-        "under 0.1 m/s). Held: no fall and speed std under 15 % of the "
-        "mean over the last --window-s. Top speed: median over trials. Writes results.json, speed.png, "
+        "under 0.1 m/s). Held: no fall and the std of the speed's --steady-s moving average under 15 % of "
+        "its mean over the last --window-s. Top speed: median over trials. Writes results.json, speed.png, "
         "gait.png.",
     )
     add_config_args(speed, SpeedConfig, choices={"engine": ("mujoco", "bullet")})

@@ -4,7 +4,8 @@ Protocol: from a stand the forward command ramps at ``accel`` to a target and ho
 targets from ``start`` up in ``step`` increments until every trial falls or the speed saturates
 (``sweep_over``). Achieved speed = mean world-frame forward speed of the base over the last
 ``window_s``. A target is held by a trial that did not fall (no trunk, spine-link or thigh contact,
-stayed upright) and whose speed's standard deviation over the window is under 15 % of its mean. A
+stayed upright) and whose speed is steady: the standard deviation over the window of its
+``steady_s`` moving average is under 15 % of its mean. A
 trial's top speed is its highest held achieved speed (each target is its own run from a stand, so a
 robot that surges at a slow target still counts at a faster one); the top speed is the median over
 trials (robots with their own observation-noise draws). At that target: the spine angle ranges and
@@ -53,6 +54,10 @@ class SpeedConfig:
     """How long each target is held after the ramp."""
     window_s: float = 3.0
     """The measured window: the end of the hold."""
+    steady_s: float = 0.5
+    """The steadiness test averages the signal over this long (at least two strides of any gait
+    seen, 4-9 Hz) before taking its spread, so that a gait's swing within each stride does not count
+    as unsteady; 0 compares the raw control-step samples."""
     seed: int = 0
     """Seed of the observation noise."""
     engine: str = "mujoco"
@@ -73,6 +78,8 @@ def sweep_problem(cfg) -> str | None:
         return "--trials, --step, --accel and --hold-s must be positive"
     if not 0 < cfg.window_s <= cfg.hold_s:
         return "--window-s must be positive and at most --hold-s"
+    if not 0 <= cfg.steady_s < cfg.window_s:
+        return "--steady-s must be at least 0 and under --window-s"
     return None
 
 
@@ -87,19 +94,34 @@ def saturated(means: list[float], gain: float = 0.1) -> bool:
 def sweep_over(means: list[float], fell: np.ndarray) -> bool:
     """A sweep ends when every trial fell at the last target, or when two targets in a row raised
     the mean achieved value by less than 0.1 (saturated). A target that no trial holds does not end
-    it: a front trunk whose yaw rate wobbles by 0.2 rad/s with the gait fails the 15 % test at
-    1 rad/s and passes it at 4 rad/s (measured on policies/turn-spine)."""
+    it: a front trunk whose yaw rate wobbles by 0.2 rad/s with the gait fails the 15 % test on raw
+    samples at 1 rad/s and passes it at 4 rad/s (measured on policies/turn-spine)."""
     return bool(np.all(fell)) or saturated(means)
 
 
-def window_stats(v_forward: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Mean and standard deviation over the window (axis 0) of each trial's forward speed."""
-    return v_forward.mean(0), v_forward.std(0)
+def window_stats(v: np.ndarray, smooth: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Mean over the window (axis 0) of each trial's signal, and the standard deviation of its
+    ``smooth``-sample moving average (1: of the samples themselves)."""
+    smooth = max(1, min(int(smooth), len(v)))
+    c = np.cumsum(np.concatenate([np.zeros((1,) + v.shape[1:]), v]), axis=0)
+    averaged = (c[smooth:] - c[:-smooth]) / smooth
+    return v.mean(0), averaged.std(0)
+
+
+def steady_steps(cfg, policy: Policy) -> int:
+    """Samples in the steadiness test's moving average."""
+    return max(1, int(round(cfg.steady_s / float(policy.desc["control_dt"]))))
+
+
+STANDING = 0.1
+"""A mean under this (m/s, rad/s) is a robot standing or creeping, which holds no target: averaged
+over 0.5 s, a standing robot's drift of a few cm/s is steady."""
 
 
 def held(mean: np.ndarray, std: np.ndarray, fell: np.ndarray, upright_min: np.ndarray) -> np.ndarray:
-    """The protocol's 'held': no fall, stayed upright, steady (std under 15 % of a positive mean)."""
-    return ~fell & (upright_min > 0.5) & (mean > 0) & (std < 0.15 * np.abs(mean))
+    """The protocol's 'held': no fall, stayed upright, moving (mean over ``STANDING``) and steady
+    (std under 15 % of the mean)."""
+    return ~fell & (upright_min > 0.5) & (mean > STANDING) & (std < 0.15 * np.abs(mean))
 
 
 def top_speeds(achieved: np.ndarray, ok: np.ndarray) -> np.ndarray:
@@ -131,7 +153,7 @@ def _target_run(policy: Policy, cfg: SpeedConfig, target: float, tick=None) -> t
     trace = rollout(policy, cfg.engine, cfg.trials, seconds, target, 0.0, 0.0, cfg.accel, cfg.seed, tick)
     n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
     v = trace.v_world[-n:, :, 0]  # robots start facing +x
-    mean, std = window_stats(v)
+    mean, std = window_stats(v, steady_steps(cfg, policy))
     ok = held(mean, std, trace.fell, trace.upright[-n:].min(0))
     # the gait of the first trial that held (else trial 0): how stride and gait change with speed
     who = int(np.flatnonzero(ok)[0]) if ok.any() else 0

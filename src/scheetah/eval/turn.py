@@ -2,11 +2,11 @@
 
 The speed protocol with the yaw-rate command: from a stand the commands ramp (``accel``) to (v_x,
 0, ω_target) and hold ``hold_s``; targets rise by ``step`` until every trial falls or the yaw rate
-saturates (``sweep_over``). Held: no fall, upright, and the yaw rate's standard deviation over the
-last ``window_s`` under 15 % of its mean. A trial's maximum is its highest held yaw rate (each
-target is its own run from a stand, so a miss at a lower target does not stop it); the result is
-the median over trials, for v_x = 0 (``in_place``) and v_x = ``moving_vx`` (``moving``). Left turns
-(positive ω_z)."""
+saturates (``sweep_over``). Held: no fall, upright, and the standard deviation over the last
+``window_s`` of the yaw rate's ``steady_s`` moving average under 15 % of its mean. A trial's
+maximum is its highest held yaw rate (each target is its own run from a stand, so a miss at a
+lower target does not stop it); the result is the median over trials, for v_x = 0 (``in_place``)
+and v_x = ``moving_vx`` (``moving``). Left turns (positive ω_z)."""
 
 from __future__ import annotations
 
@@ -21,6 +21,7 @@ from scheetah.eval.speed import (
     SPINE,
     held,
     rollout,
+    steady_steps,
     sweep_over,
     sweep_problem,
     targets,
@@ -56,6 +57,11 @@ class TurnConfig:
     """How long each target is held after the ramp."""
     window_s: float = 3.0
     """The measured window: the end of the hold."""
+    steady_s: float = 0.5
+    """The steadiness test averages the yaw rate over this long before taking its spread: the
+    front trunk's yaw rate swings about ±20 % within every stride of the spine's bound while its
+    0.5 s average varies 3-6 % (measured on policies/turn-spine at 1 m/s); 0 compares the raw
+    control-step samples."""
     seed: int = 0
     """Seed of the observation noise."""
     engine: str = "mujoco"
@@ -83,7 +89,7 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
             policy, cfg.engine, cfg.trials, seconds, vx, 0.0, target, cfg.accel, cfg.seed, bar.tick
         )
         n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
-        mean, std = window_stats(trace.wz[-n:])
+        mean, std = window_stats(trace.wz[-n:], steady_steps(cfg, policy))
         ok = held(mean, std, trace.fell, trace.upright[-n:].min(0))
         rows.append({"target": target, "achieved": mean, "std": std, "held": ok, "fell": trace.fell})
         bar(f"v_x {vx:.1f}, ω {target:.1f} rad/s: held by {int(ok.sum())} of {cfg.trials}")
