@@ -333,3 +333,45 @@ def test_milestones_count_steps_and_training_hours_to_each_curriculum_level(tmp_
     lines = milestone_lines(rows)
     assert lines[1] == "max_lin_vel_x >= 4 m/s: iteration 7, 0.0 M policy steps, 0.80 h"
     assert lines[2] == "max_lin_vel_x >= 6 m/s: not reached"
+
+
+def test_init_from_rigid_carries_the_rigid_policy_over_to_the_spine(tmp_path):
+    """A spine run started from a rigid checkpoint acts as the rigid policy on the legs whatever its
+    spine joints read, and holds its spine straight (zero spine actions) with its own noise."""
+    from scheetah.envs.locomotion import LocomotionEnv
+    from scheetah.train.run import Runner, load_run_config, warm_start
+    from scheetah.train.transplant import index_map
+
+    proc = scheetah("train", "gallop", "--robot", "rigid", *TINY, "--iterations", "1", "--log-dir", "runs",
+                    cwd=tmp_path)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-1500:]
+    rigid_run = tmp_path / run_dir_of(proc.stdout)
+    cfg_r = load_run_config(rigid_run)
+    cfg_r.env.num_envs = 2
+    rigid = Runner(LocomotionEnv(cfg_r.env), cfg_r, log_dir=None)
+    rigid.restore(newest_checkpoint(rigid_run))
+    cfg_s = make_task("gallop", "spine")
+    overrides.apply(cfg_s, "ppo.hidden_dims=16,16")  # the tiny run's network
+    cfg_s.env.num_envs, cfg_s.init_from_rigid, cfg_s.init_spine_std = 2, True, 0.3
+    spine = Runner(LocomotionEnv(cfg_s.env), cfg_s, log_dir=None)
+    warm_start(spine, rigid_run, cfg_s)
+
+    mapping, rigid_size = index_map("policy")
+    assert len(mapping) == 57 and rigid_size == 48 and mapping.count(-1) == 9  # 3 spine joints x 3 terms
+    keep = [i for i, j in enumerate(mapping) if j >= 0]
+    obs = torch.randn(5, 57, generator=torch.Generator().manual_seed(0))
+    act_r = rigid.alg.get_policy().as_onnx(verbose=False).eval()(obs[:, keep])
+    act_s = spine.alg.get_policy().as_onnx(verbose=False).eval()(obs)
+    assert torch.allclose(act_s[:, :12], act_r, atol=1e-5) and torch.all(act_s[:, 12:] == 0)
+    other = obs.clone()
+    other[:, [i for i, j in enumerate(mapping) if j < 0]] = 5.0  # whatever the spine reads
+    assert torch.allclose(spine.alg.get_policy().as_onnx(verbose=False).eval()(other), act_s, atol=1e-6)
+    std = spine.alg.get_policy().state_dict()["distribution.std_param"]
+    src = torch.load(newest_checkpoint(rigid_run), weights_only=False)["actor_state_dict"]
+    assert torch.allclose(std[:12], src["distribution.std_param"]) and torch.all(std[12:] == 0.3)
+
+    # only a spine run takes it, in one line and before anything is written
+    bad = scheetah("train", "gallop", "--robot", "rigid", *TINY, "--iterations", "1", "--init-from-rigid",
+                   str(rigid_run), "--log-dir", "runs2", cwd=tmp_path)  # fmt: skip
+    assert bad.returncode == 2 and "--robot spine" in bad.stderr.strip().splitlines()[-1]
+    assert not (tmp_path / "runs2").exists()

@@ -106,6 +106,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
             for flag, value in (
                 ("--set", args.set),
                 ("--init-from", args.init_from),
+                ("--init-from-rigid", args.init_from_rigid),
                 ("--num-envs", args.num_envs),
                 ("--seed", args.seed),
                 ("--save-interval", args.save_interval),
@@ -116,13 +117,20 @@ def _cmd_train(args: argparse.Namespace) -> int:
             raise UserError(
                 f"{', '.join(fixed)} cannot change a run being resumed (its config.json is the run's truth)"
             )
+    if args.init_from and args.init_from_rigid:
+        raise UserError("give one of --init-from and --init-from-rigid")
+    if args.init_from_rigid:
+        if cfg.env.robot != "spine":
+            raise UserError("--init-from-rigid starts a --robot spine run; a rigid run takes --init-from")
+        args.init_from, cfg.init_from_rigid = args.init_from_rigid, True
     if args.init_from:
         from scheetah.train.run import load_init
 
         if not Path(args.init_from).exists():
             raise UserError(f"--init-from {args.init_from}: no such checkpoint or run directory")
         try:
-            cfg.init_from = str(load_init(Path(args.init_from), cfg.env.robot)[0])
+            robot = "rigid" if cfg.init_from_rigid else cfg.env.robot
+            cfg.init_from = str(load_init(Path(args.init_from), robot)[0])
         except TrainError as exc:
             raise UserError(str(exc)) from None
     if cfg.iterations < 1 or cfg.env.num_envs < 1 or cfg.ppo.save_interval < 1 or cfg.env.threads < 0:
@@ -399,6 +407,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="CHECKPOINT",
         help="start the networks from a checkpoint (or run directory) of the same robot: a warm start "
         "from an easier task",
+    )
+    train.add_argument(
+        "--init-from-rigid",
+        metavar="CHECKPOINT",
+        help="start a spine run from a rigid-trunk checkpoint (or run directory): its leg weights, the "
+        "spine's inputs weighing nothing and its outputs at zero (the spine held straight), their "
+        "noise std init_spine_std",
     )
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
     train.set_defaults(func=_cmd_train)

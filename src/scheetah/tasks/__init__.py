@@ -32,6 +32,12 @@ class TaskConfig:
     """Checkpoint of the same robot whose networks (and observation normaliser) start this run: a
     warm start from an easier task. Empty: random initial networks. Optimizer, curriculum and
     iteration count start fresh."""
+    init_from_rigid: bool = False
+    """``init_from`` is a rigid-trunk checkpoint starting a spine run (``train.transplant``): the
+    rigid networks' weights for every input and output the two robots share, zero weight on the
+    spine joints' inputs and zero spine outputs (the spine held straight by its PD loop)."""
+    init_spine_std: float = 0.3
+    """With ``init_from_rigid``: the spine actions' starting exploration noise std."""
     random_episode_start: bool = True
     """Start each robot's first episode at a random point of its length (rsl-rl's
     ``init_at_random_ep_len``, which Isaac Lab's training script sets), so that episodes end spread

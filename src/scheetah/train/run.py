@@ -286,10 +286,20 @@ def load_init(path: Path, robot: str) -> tuple[Path, dict]:
     return path, loaded
 
 
-def warm_start(runner: Runner, path: Path) -> None:
-    """Start ``runner``'s networks from another run's checkpoint of the same robot (``init_from``)."""
+def warm_start(runner: Runner, path: Path, cfg: TaskConfig | None = None) -> None:
+    """Start ``runner``'s networks from another run's checkpoint of the same robot (``init_from``),
+    or of the rigid twin for a spine run (``init_from_rigid``)."""
     env: LocomotionEnv = runner.env  # type: ignore[assignment]
-    path, loaded = load_init(path, env.cfg.robot)
+    if cfg is not None and cfg.init_from_rigid:
+        from scheetah.train.transplant import rigid_to_spine
+
+        path, loaded = load_init(path, "rigid")
+        try:
+            loaded = rigid_to_spine(loaded, cfg.init_spine_std)
+        except (KeyError, ValueError) as exc:
+            raise TrainError(f"--init-from-rigid {path}: not a rigid checkpoint that fits ({exc})") from None
+    else:
+        path, loaded = load_init(path, env.cfg.robot)
     try:
         runner.alg.load(loaded, {"actor": True, "critic": True}, True)
     except Exception as exc:  # noqa: BLE001
@@ -322,7 +332,7 @@ def train(cfg: TaskConfig, run_dir: Path, resume: bool = False, show_progress: b
         if rank == 0:
             print(f"resuming from {ckpt.name}: iteration {start} of {cfg.iterations}", flush=True)
     elif cfg.init_from:
-        warm_start(runner, Path(cfg.init_from))
+        warm_start(runner, Path(cfg.init_from), cfg)
         if rank == 0:
             print(f"networks start from {cfg.init_from}", flush=True)
     remaining = cfg.iterations - start
