@@ -59,9 +59,9 @@ class TurnConfig:
     """The measured window: the end of the hold."""
     steady_s: float = 0.5
     """The steadiness test averages the yaw rate over this long before taking its spread: the
-    front trunk's yaw rate swings about ±20 % within every stride of the spine's bound while its
-    0.5 s average varies 3-6 % (measured on policies/turn-spine at 1 m/s); 0 compares the raw
-    control-step samples."""
+    front trunk's yaw rate swings by about a fifth of its mean within every stride of a spine
+    bound while its 0.5 s average varies by 0.03-0.06 of it (measured at 1 m/s on the turn-spine
+    shipped until session 7); 0 compares the raw control-step samples."""
     seed: int = 0
     """Seed of the observation noise."""
     engine: str = "mujoco"
