@@ -335,7 +335,7 @@ def test_milestones_count_steps_and_training_hours_to_each_curriculum_level(tmp_
     assert lines[2] == "max_lin_vel_x >= 6 m/s: not reached"
 
 
-def test_init_from_rigid_carries_the_rigid_policy_over_to_the_spine(tmp_path):
+def test_init_from_rigid_carries_the_rigid_policy_over_to_the_spine(finished_run, tmp_path):
     """A spine run started from a rigid checkpoint acts as the rigid policy on the legs whatever its
     spine joints read, and holds its spine straight (zero spine actions) with its own noise."""
     from scheetah.envs.locomotion import LocomotionEnv
@@ -374,4 +374,10 @@ def test_init_from_rigid_carries_the_rigid_policy_over_to_the_spine(tmp_path):
     bad = scheetah("train", "gallop", "--robot", "rigid", *TINY, "--iterations", "1", "--init-from-rigid",
                    str(rigid_run), "--log-dir", "runs2", cwd=tmp_path)  # fmt: skip
     assert bad.returncode == 2 and "--robot spine" in bad.stderr.strip().splitlines()[-1]
+    assert not (tmp_path / "runs2").exists()
+    # and only from a rigid checkpoint (finished_run is a spine run)
+    bad = scheetah("train", "gallop", *TINY, "--iterations", "1", "--init-from-rigid", str(finished_run),
+                   "--log-dir", "runs2", cwd=tmp_path)  # fmt: skip
+    last = bad.stderr.strip().splitlines()[-1]
+    assert bad.returncode == 2 and "--init-from-rigid" in last and "spine, not rigid" in last
     assert not (tmp_path / "runs2").exists()

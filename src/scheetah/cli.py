@@ -126,11 +126,12 @@ def _cmd_train(args: argparse.Namespace) -> int:
     if args.init_from:
         from scheetah.train.run import load_init
 
+        flag = "--init-from-rigid" if cfg.init_from_rigid else "--init-from"
         if not Path(args.init_from).exists():
-            raise UserError(f"--init-from {args.init_from}: no such checkpoint or run directory")
+            raise UserError(f"{flag} {args.init_from}: no such checkpoint or run directory")
         try:
             robot = "rigid" if cfg.init_from_rigid else cfg.env.robot
-            cfg.init_from = str(load_init(Path(args.init_from), robot)[0])
+            cfg.init_from = str(load_init(Path(args.init_from), robot, flag)[0])
         except TrainError as exc:
             raise UserError(str(exc)) from None
     if cfg.iterations < 1 or cfg.env.num_envs < 1 or cfg.ppo.save_interval < 1 or cfg.env.threads < 0:

@@ -268,21 +268,21 @@ def export_checkpoint(run_dir: Path, checkpoint: Path | None = None, out: Path |
     return export(runner, out or run_dir / "exported", checkpoint.name)
 
 
-def load_init(path: Path, robot: str) -> tuple[Path, dict]:
+def load_init(path: Path, robot: str, flag: str = "--init-from") -> tuple[Path, dict]:
     """The checkpoint ``init_from`` names (a run directory means its newest), checked to be a
-    readable checkpoint of ``robot``."""
+    readable checkpoint of ``robot``; errors name ``flag``."""
     if path.is_dir():
         found = newest_checkpoint(path)
         if found is None:
-            raise TrainError(f"--init-from {path}: no checkpoint (model_*.pt) in it")
+            raise TrainError(f"{flag} {path}: no checkpoint (model_*.pt) in it")
         path = found
     try:
         loaded = torch.load(str(path), weights_only=False, map_location="cpu")
         infos = loaded.get("infos") or {}
     except Exception as exc:  # noqa: BLE001 - the user's file
-        raise TrainError(f"--init-from {path}: cannot read it ({type(exc).__name__})") from None
+        raise TrainError(f"{flag} {path}: cannot read it ({type(exc).__name__})") from None
     if infos.get("robot") not in (None, robot):
-        raise TrainError(f"--init-from {path} is a checkpoint of --robot {infos['robot']}, not {robot}")
+        raise TrainError(f"{flag} {path} is a checkpoint of --robot {infos['robot']}, not {robot}")
     return path, loaded
 
 
@@ -293,7 +293,7 @@ def warm_start(runner: Runner, path: Path, cfg: TaskConfig | None = None) -> Non
     if cfg is not None and cfg.init_from_rigid:
         from scheetah.train.transplant import rigid_to_spine
 
-        path, loaded = load_init(path, "rigid")
+        path, loaded = load_init(path, "rigid", "--init-from-rigid")
         try:
             loaded = rigid_to_spine(loaded, cfg.init_spine_std)
         except (KeyError, ValueError) as exc:
