@@ -169,6 +169,8 @@ def test_turn_on_the_zero_policy_turns_nothing(zero_policy, tmp_path):
     assert (tmp_path / "turn.png").exists()
     first = result["in_place_targets"][0]  # a robot that stands still does not hold 1 rad/s
     assert first["target"] == 1.0 and first["held"] == 0 and abs(first["achieved_mean"]) < 0.3
+    moving = result["moving_targets"][0]  # nor does it move forward at 1 m/s or push sideways
+    assert abs(moving["forward_speed"]) < 0.3 and moving["centripetal_accel"] < 0.1
 
 
 def test_figure8_path_and_a_five_centimetre_offset():
@@ -275,6 +277,27 @@ def test_report_judges_each_target_of_the_spine_policies():
     assert "- Stride frequency of rigid by target (m/s → Hz): 1.0 → 7.1, 2.0 → 7.4." in table
     assert "| 0.12 s (8.0 Hz) |" in table
     assert "FR_calf: 52 % of the time on the torque-speed line, p99 speed 19.0 of 21 rad/s" in table
+    # the turn names the sideways push of the fastest held target at 1 m/s (a miss is not it)
+    results["turn-spine"]["moving_targets"] = [
+        {"target": 3.0, "achieved_mean": 3.0, "held": 4, "forward_speed": 1.01, "centripetal_accel": 3.03},
+        {"target": 3.5, "achieved_mean": 3.2, "held": 0, "forward_speed": 0.7, "centripetal_accel": 2.24},
+    ]
+    line = "- spine at 1 m/s, the fastest held turn: forward 1.01 m/s, centripetal acceleration 3.03 m/s²"
+    assert line in render(results, Path("."))
+
+
+def test_centripetal_acceleration_of_a_circle_and_a_straight_line():
+    from scheetah.eval.turn import centripetal_acceleration
+
+    # 1 m/s around a 0.5 m circle at 2 rad/s: v ω = v² / R = 2 m/s², whatever the heading
+    t = np.linspace(0.0, 3.0, 151)
+    v = np.stack([np.cos(2 * t), np.sin(2 * t), np.zeros_like(t)], axis=1)
+    v_world = np.stack([v, np.zeros_like(v)], axis=1)  # a second robot standing still
+    wz = np.stack([np.full_like(t, 2.0), np.full_like(t, 2.0)], axis=1)
+    a = centripetal_acceleration(v_world, wz)
+    assert a[0] == pytest.approx(2.0) and a[1] == 0.0  # spinning on the spot pushes nothing sideways
+    assert centripetal_acceleration(v_world, -wz)[0] == pytest.approx(2.0)  # right turns alike
+    assert centripetal_acceleration(v_world, 0.0 * wz)[0] == 0.0  # straight on
 
 
 def test_righting_writes_its_plot_traces_and_video(zero_policy, tmp_path):

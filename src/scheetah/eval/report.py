@@ -218,6 +218,15 @@ def _busiest(x: dict | None) -> str:
     )
 
 
+def _sideways(result: dict | None) -> tuple[float, float] | None:
+    """Forward speed and centripetal acceleration of the moving sweep's fastest held target."""
+    rows = [t for t in (result or {}).get("moving_targets", []) if t.get("held") and "centripetal_accel" in t]
+    if not rows:
+        return None
+    best = max(rows, key=lambda t: t["achieved_mean"])
+    return best["forward_speed"], best["centripetal_accel"]
+
+
 def _num(v, fmt="{:.2f}") -> str:
     return "—" if v is None else fmt.format(v)
 
@@ -285,6 +294,13 @@ def render(results: dict, out: Path) -> str:
                 f"| {robot} | {_num(x and x['in_place'])} | {pi['mujoco']} / {pi['isaac']} | "
                 f"{_num(x and x['moving'])} | {pm['mujoco']} / {pm['isaac']} |"
             )
+        for robot in ("spine", "rigid"):
+            push = _sideways(r.get(f"turn-{robot}"))
+            if push:
+                lines.append(
+                    f"- {robot} at 1 m/s, the fastest held turn: forward {push[0]:.2f} m/s, centripetal "
+                    f"acceleration {push[1]:.2f} m/s² (the paper's 6.6 rad/s at 1 m/s needs 6.6)."
+                )
         lines += [""] + _plots(out, "turn", r)
     if "figure8-spine" in r or "figure8-rigid" in r:
         lines += [

@@ -80,6 +80,14 @@ def _seconds(cfg: TurnConfig, vx: float, target: float) -> float:
     return max(target, vx) / cfg.accel + cfg.hold_s
 
 
+def centripetal_acceleration(v_world: np.ndarray, wz: np.ndarray) -> np.ndarray:
+    """Per trial, the mean of |v_horizontal| · |ω_z| over ``(T, N, 3)`` world velocities and ``(T, N)``
+    yaw rates, m/s²: what the feet must push sideways per kilogram to bend the path at that yaw rate
+    (v ω = v² / R on a circle). The paper's 6.6 rad/s at 1 m/s needs 6.6 m/s²; its figure-8 at
+    2 m/s around 1 m arcs needs 4 m/s²."""
+    return (np.linalg.norm(v_world[..., :2], axis=-1) * np.abs(wz)).mean(0)
+
+
 def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
     rows, last = [], None
     names = policy.joint_order
@@ -91,7 +99,11 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
         n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
         mean, std = window_stats(trace.wz[-n:], steady_steps(cfg, policy))
         ok = held(mean, std, trace.fell, trace.upright[-n:].min(0))
-        rows.append({"target": target, "achieved": mean, "std": std, "held": ok, "fell": trace.fell})
+        lateral = centripetal_acceleration(trace.v_world[-n:], trace.wz[-n:])
+        rows.append({
+            "target": target, "achieved": mean, "std": std, "held": ok, "fell": trace.fell,
+            "forward": trace.vx[-n:].mean(0), "lateral": lateral,
+        })  # fmt: skip
         bar(f"v_x {vx:.1f}, ω {target:.1f} rad/s: held by {int(ok.sum())} of {cfg.trials}")
         if ok.sum() * 2 >= cfg.trials:
             spine = {j: [float(np.median(trace.joint_pos[-n:, ok, names.index(j)].min(0))),
@@ -133,6 +145,9 @@ def evaluate(cfg: TurnConfig, progress=None) -> dict:
                 "wobble": float(np.mean(r["std"] / np.maximum(np.abs(r["achieved"]), 1e-9))),
                 "held": int(r["held"].sum()),
                 "fell": int(r["fell"].sum()),
+                # whether the turn kept its forward command, and the sideways push it took
+                "forward_speed": float(r["forward"].mean()),
+                "centripetal_accel": float(r["lateral"].mean()),
             }
             for r in c["targets"]
         ]
