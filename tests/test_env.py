@@ -200,6 +200,28 @@ def test_min_noise_std_floors_the_exploration_noise():
         assert torch.allclose(noise, torch.full((15,), expected), rtol=0.15), (floor, noise)
 
 
+def test_min_spine_noise_std_floors_the_spine_alone():
+    """ppo.min_spine_noise_std 0.3 on a policy whose std is 0.05 everywhere: the three spine actions
+    sample with std 0.3, the twelve leg actions keep 0.05; the rigid robot refuses it."""
+    from scheetah.tasks import make_task
+    from scheetah.train.run import Runner, TrainError
+
+    cfg = make_task("gallop", "spine")
+    cfg.env.num_envs, cfg.env.threads = 512, 1
+    cfg.ppo.hidden_dims, cfg.ppo.init_noise_std, cfg.ppo.min_spine_noise_std = (16, 16), 0.05, 0.3
+    env = LocomotionEnv(cfg.env)
+    obs = env.get_observations()
+    actor = Runner(env, cfg, log_dir=None).alg.actor
+    noise = (actor(obs, stochastic_output=True) - actor(obs)).std(0)
+    expected = torch.tensor([0.05] * 12 + [0.3] * 3)  # legs first, then yaw, pitch, roll spine
+    assert torch.allclose(noise, expected, rtol=0.15), noise
+    rigid = make_task("gallop", "rigid")
+    rigid.env.num_envs, rigid.env.threads = 4, 1
+    rigid.ppo.hidden_dims, rigid.ppo.min_spine_noise_std = (16, 16), 0.3
+    with pytest.raises(TrainError, match="no spine joints"):
+        Runner(LocomotionEnv(rigid.env), rigid, log_dir=None)
+
+
 def test_gymnasium_view_passes_the_checker():
     from gymnasium.utils.env_checker import check_env
 

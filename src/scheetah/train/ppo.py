@@ -24,6 +24,10 @@ class PPOConfig:
     """Floor on every action's noise standard deviation (0: none, as the paper). The spine joints
     end with the smallest noise: the shipped turn-spine's yaw spine explores with std 0.02, i.e.
     0.005 rad, and holds one bend."""
+    min_spine_noise_std: float = 0.0
+    """Floor on the spine joints' noise standard deviation alone (0: none; spine robot only; not the
+    paper's method). Started from the rigid twin (``--init-from-rigid``) the spine's noise falls from
+    0.3 to about 0.08 within 300 iterations while the spine stays nearly straight."""
     learning_rate: float = 1e-3
     """Adam step size (adapted to keep the KL near ``desired_kl``)."""
     desired_kl: float = 0.01

@@ -110,6 +110,24 @@ def _configure_cpu_distributed(runner: OnPolicyRunner) -> None:
         )
 
 
+def floor_spine_noise(runner: OnPolicyRunner, floor: float, spine_floor: float) -> torch.Tensor:
+    """Per-action noise floors: ``floor`` for the legs, ``spine_floor`` for the spine joints.
+    rsl-rl's ``std_range`` is one scalar pair; its clamp takes tensors as well, so both ends become
+    per-action tensors. Returns the floors."""
+    env: LocomotionEnv = runner.env  # type: ignore[assignment]
+    names = spec.joint_names(env.cfg.robot)
+    spine = [i for i, n in enumerate(names) if n in spec.SPINE_JOINTS]
+    if not spine:
+        raise TrainError("ppo.min_spine_noise_std: the rigid robot has no spine joints")
+    dist = runner.alg.actor.distribution
+    if getattr(dist, "std_type", None) != "scalar":
+        raise TrainError("ppo.min_spine_noise_std needs rsl-rl's scalar std parameter")
+    low = torch.full((len(names),), max(floor, 1e-6), device=dist.std_param.device)
+    low[spine] = max(floor, spine_floor)
+    dist.std_range = [low, torch.full_like(low, float(dist.std_range[1]))]
+    return low
+
+
 class Runner(OnPolicyRunner):
     """OnPolicyRunner with atomic checkpoints that carry the whole training state."""
 
@@ -119,6 +137,8 @@ class Runner(OnPolicyRunner):
         if device == "cuda" and int(os.getenv("WORLD_SIZE", "1")) > 1:
             device = f"cuda:{int(os.getenv('LOCAL_RANK', '0'))}"
         super().__init__(env, train_cfg(cfg.ppo), log_dir=log_dir, device=device)
+        if cfg.ppo.min_spine_noise_std > 0:
+            floor_spine_noise(self, cfg.ppo.min_noise_std, cfg.ppo.min_spine_noise_std)
 
     def _configure_multi_gpu(self) -> None:
         if self.device == "cpu":
