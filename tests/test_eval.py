@@ -64,6 +64,44 @@ def test_policy_refuses_wrong_robot_and_corrupt_files(exported, tmp_path):
         Policy(tmp_path / "nowhere")
 
 
+def test_the_hip_action_scale_travels_from_training_to_every_evaluation(exported, tmp_path):
+    """A policy trained with env.hip_action_scale 0.25 is evaluated with it (policy.json carries
+    it): a hip action of 1 sets that hip's target 0.25 rad from its default, not the release's
+    0.125; a thigh's scale that is not the robot's is refused in one line."""
+    from scheetah.eval.rollout import eval_env
+
+    desc = json.loads((exported / "policy.json").read_text())
+    assert desc["action_scale"][:3] == [0.125, 0.25, 0.25]  # FL hip, thigh, calf: the release's
+    wide = tmp_path / "wide"
+    shutil.copytree(exported, wide)
+    desc["action_scale"] = [
+        0.25 if n.endswith("_hip") else s
+        for n, s in zip(desc["joint_order"], desc["action_scale"], strict=True)
+    ]
+    (wide / "policy.json").write_text(json.dumps(desc))
+    policy = Policy(wide)
+    assert policy.hip_action_scale == 0.25
+    env = eval_env(policy, 1, 1.0, 0.0, 0.0, 0.0, 2.0)
+    hip = policy.joint_order.index("FL_hip")
+    action = torch.zeros(1, 15)
+    action[0, hip] = 1.0
+    env.step(action)
+    assert env.sim.ctrl[0, hip] == pytest.approx(0.25)  # hip default 0 + 0.25 x 1
+    desc["action_scale"][policy.joint_order.index("FL_thigh")] = 0.5
+    (wide / "policy.json").write_text(json.dumps(desc))
+    with pytest.raises(PolicyError, match="action scale of FL_thigh is 0.5, not 0.25"):
+        Policy(wide)
+    # and training writes what it trained with
+    from scheetah.envs.config import EnvConfig
+    from scheetah.envs.locomotion import LocomotionEnv
+    from scheetah.train.run import policy_description
+
+    trained = policy_description(
+        LocomotionEnv(EnvConfig(num_envs=1, threads=1, hip_action_scale=0.2)), "turn"
+    )
+    assert trained["action_scale"][hip] == 0.2 and trained["action_scale"][hip + 1] == 0.25
+
+
 def test_track_on_the_zero_policy_stands_still(zero_policy, tmp_path):
     from scheetah.eval.track import TrackConfig, evaluate
 

@@ -75,6 +75,7 @@ class Policy:
             raise PolicyError(
                 f"{desc_file}: observation layout differs from this version's ({expected['size']})"
             )
+        self.hip_action_scale = self._hip_action_scale(desc_file)
         import onnxruntime as ort
 
         try:
@@ -83,6 +84,21 @@ class Policy:
             raise PolicyError(f"{onnx_file}: cannot load ({type(exc).__name__})") from None
         self.folder = folder
         self.task = self.desc.get("task", "?")
+
+    def _hip_action_scale(self, desc_file: Path) -> float:
+        """The hips' action scale the policy was trained with; every other joint's must be the
+        robot's (``spec.ACTION_SCALE``)."""
+        scales = self.desc.get("action_scale")
+        if not isinstance(scales, list) or len(scales) != len(self.joint_order):
+            raise PolicyError(f"{desc_file}: action_scale must list one number per joint")
+        pairs = list(zip(scales, self.joint_order, strict=True))
+        hips = {float(s) for s, j in pairs if spec.joint_kind(j) == "hip"}
+        if len(hips) != 1 or not 0.0 < next(iter(hips)) <= 1.0:
+            raise PolicyError(f"{desc_file}: the hips need one action scale in (0, 1], got {sorted(hips)}")
+        for s, j in pairs:
+            if spec.joint_kind(j) != "hip" and abs(float(s) - spec.action_scale(j)) > 1e-6:
+                raise PolicyError(f"{desc_file}: action scale of {j} is {s}, not {spec.action_scale(j)}")
+        return next(iter(hips))
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         return self.session.run(None, {"obs": np.asarray(obs, dtype=np.float32)})[0]

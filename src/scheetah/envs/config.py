@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 from scheetah.mdp import rewards as R
 from scheetah.mdp.commands import CommandConfig
+from scheetah.robot import spec
 
 
 @dataclass
@@ -98,6 +99,11 @@ class EnvConfig:
     contact bounces); 0 takes every reading as it comes."""
     contact_grace_s: float = 0.1
     """Trunk/spine/thigh floor contacts end an episode only after this long since the reset."""
+    hip_action_scale: float = spec.ACTION_SCALE["hip"]
+    """Hip (abduction) target per unit action, rad (the release's 0.125; thigh, calf and spine keep
+    ``spec.ACTION_SCALE``). Exported in policy.json, which every evaluation reads it from. Session
+    8: the shipped turn policies run at 0.25 with no retraining turned 6.49 (spine) rad/s in place
+    against 5.52–5.79 at 0.125 (``training/README.md``)."""
     commands: CommandConfig = field(default_factory=CommandConfig)
     randomization: DomainRandConfig = field(default_factory=DomainRandConfig)
     rewards: dict = field(default_factory=default_rewards)

@@ -55,6 +55,7 @@ def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, 
     )  # fmt: skip
     cfg = EnvConfig(
         robot=policy.robot, num_envs=robots, threads=threads, seed=seed, episode_length_s=seconds + 1.0,
+        hip_action_scale=policy.hip_action_scale,
         commands=commands, randomization=DomainRandConfig.off(), joint_noise=0.0, random_heading=False,
         observation_noise=observation_noise,
     )  # fmt: skip

@@ -210,9 +210,15 @@ def default_angle(joint: str) -> float:
     return DEFAULT_POSE["spine"] if joint.endswith("_spine") else DEFAULT_POSE[joint.split("_")[1]]
 
 
+def joint_kind(joint: str) -> str:
+    """``hip``, ``thigh``, ``calf`` or ``spine`` for an actuated joint's full name."""
+    return "spine" if joint.endswith("_spine") else joint.split("_")[1]
+
+
 def action_scale(joint: str) -> float:
-    """Action scale of an actuated joint by its full name."""
-    return ACTION_SCALE["spine"] if joint.endswith("_spine") else ACTION_SCALE[joint.split("_")[1]]
+    """Action scale of an actuated joint by its full name (the hips' default; ``EnvConfig`` may
+    change theirs)."""
+    return ACTION_SCALE[joint_kind(joint)]
 
 
 def _leg(prefix: str, hip_pos: Vec3) -> Body:

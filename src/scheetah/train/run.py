@@ -217,7 +217,7 @@ def policy_description(env: LocomotionEnv, task: str) -> dict:
         "critic_observation": obs_layout.layout(names)["critic"],
         "joint_order": list(names),
         "default_joint_pos": [spec.default_angle(n) for n in names],
-        "action_scale": [spec.action_scale(n) for n in names],
+        "action_scale": [round(float(x), 6) for x in env.action_scale],
         "action_clip": env.cfg.action_clip,
         "target": "q_target = default_joint_pos + action_scale * clip(action, -action_clip, action_clip)",
         "control_dt": env.dt,
