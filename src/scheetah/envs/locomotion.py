@@ -63,9 +63,9 @@ class LocomotionEnv(VecEnv):
 
         n, a = self.num_envs, self.num_actions
         self.default_joint_pos = torch.tensor([spec.default_angle(j) for j in self.joint_names])
-        scale = {n: spec.action_scale(n) for n in self.joint_names}
-        scale.update({n: cfg.hip_action_scale for n in self.joint_names if spec.joint_kind(n) == "hip"})
-        self.action_scale = torch.tensor([scale[n] for n in self.joint_names])
+        hip = cfg.hip_action_scale
+        scales = [hip if spec.joint_kind(n) == "hip" else spec.action_scale(n) for n in self.joint_names]
+        self.action_scale = torch.tensor(scales)
         self.ctrl_lo = _f32(self.sim.ctrl_range[:, 0])
         self.ctrl_hi = _f32(self.sim.ctrl_range[:, 1])
         self.episode_length_buf = torch.zeros(n, dtype=torch.long)

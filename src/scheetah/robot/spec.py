@@ -205,14 +205,14 @@ CONTACT_GEOMS: tuple[str, ...] = (
 contacts), each as a sensor ``<geom>_contact``."""
 
 
-def default_angle(joint: str) -> float:
-    """Default angle of an actuated joint by its full name (``FL_thigh``, ``yaw_spine``)."""
-    return DEFAULT_POSE["spine"] if joint.endswith("_spine") else DEFAULT_POSE[joint.split("_")[1]]
-
-
 def joint_kind(joint: str) -> str:
     """``hip``, ``thigh``, ``calf`` or ``spine`` for an actuated joint's full name."""
     return "spine" if joint.endswith("_spine") else joint.split("_")[1]
+
+
+def default_angle(joint: str) -> float:
+    """Default angle of an actuated joint by its full name (``FL_thigh``, ``yaw_spine``)."""
+    return DEFAULT_POSE[joint_kind(joint)]
 
 
 def action_scale(joint: str) -> float:

@@ -110,13 +110,12 @@ def _configure_cpu_distributed(runner: OnPolicyRunner) -> None:
         )
 
 
-def floor_spine_noise(runner: OnPolicyRunner, floor: float, spine_floor: float) -> torch.Tensor:
+def floor_spine_noise(runner: OnPolicyRunner, floor: float, spine_floor: float) -> None:
     """Per-action noise floors: ``floor`` for the legs, ``spine_floor`` for the spine joints.
     rsl-rl's ``std_range`` is one scalar pair; its clamp takes tensors as well, so both ends become
-    per-action tensors. Returns the floors."""
-    env: LocomotionEnv = runner.env  # type: ignore[assignment]
-    names = spec.joint_names(env.cfg.robot)
-    spine = [i for i, n in enumerate(names) if n in spec.SPINE_JOINTS]
+    per-action tensors."""
+    names = runner.env.joint_names  # type: ignore[attr-defined]
+    spine = [i for i, n in enumerate(names) if spec.joint_kind(n) == "spine"]
     if not spine:
         raise TrainError("ppo.min_spine_noise_std: the rigid robot has no spine joints")
     dist = runner.alg.actor.distribution
@@ -125,7 +124,6 @@ def floor_spine_noise(runner: OnPolicyRunner, floor: float, spine_floor: float) 
     low = torch.full((len(names),), max(floor, 1e-6), device=dist.std_param.device)
     low[spine] = max(floor, spine_floor)
     dist.std_range = [low, torch.full_like(low, float(dist.std_range[1]))]
-    return low
 
 
 class Runner(OnPolicyRunner):
