@@ -186,3 +186,17 @@ def test_turn_task_leaves_the_yaw_spine_free_to_steer():
         term = make_task(task, "spine").env.rewards["joint_deviation_l1"]
         assert term.func(s_yaw, **term.params).item() == pytest.approx(yaw_cost)
         assert term.func(s_roll, **term.params).item() == pytest.approx(0.3)
+
+
+def test_turn_task_narrow_yaw_kernel_is_steeper_near_the_target():
+    """The turn task's two yaw-rate kernels at a 2 rad/s command: 0.4 rad/s short costs
+    1 - exp(-(0.4/1.6)²) = 6.1 % of the wide one (std 1.6, as the shipped runs set it) and
+    1 - exp(-1) = 63 % of the narrow one (std 0.4), which is off until its weight is set."""
+    from scheetah.tasks import make_task
+
+    terms = make_task("turn", "rigid").env.rewards
+    fine = terms["track_ang_vel_z_fine"]
+    assert fine.weight == 0.0
+    s = state(command=torch.tensor([[2.0, 0, 2.0]]), ang_vel_b=torch.tensor([[0.0, 0, 1.6]]))
+    assert float(fine.func(s, **fine.params)[0]) == pytest.approx(math.exp(-1.0), rel=1e-5)
+    assert float(R.track_ang_vel_z_exp(s, std=1.6)[0]) == pytest.approx(math.exp(-1 / 16), rel=1e-5)

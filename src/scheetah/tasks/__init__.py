@@ -94,6 +94,11 @@ def turn(robot: str) -> TaskConfig:
     )
     rewards = run_rewards()
     rewards["spine_steering"] = R.RewardTerm(R.spine_steering, 0.8, {"omega_threshold": 0.3, "k": 3.5})
+    # A second, narrow yaw-rate kernel (off unless its weight is set). The wide one (std 1.6 in the
+    # shipped turn runs) keeps a gradient at an 8 rad/s command but is nearly flat near the target:
+    # a 0.4 rad/s shortfall costs 6 % of it, and the session-8 spine turned 1.57 rad/s at 2 m/s for
+    # a 2 rad/s command while turning 1.77 when asked for 3.
+    rewards["track_ang_vel_z_fine"] = R.RewardTerm(R.track_ang_vel_z_exp, 0.0, {"std": 0.4})
     # The run task's deviation penalty on the yaw spine (-2 per rad) outweighs the steering reward
     # that asks for yaw (+0.8, tanh-bounded): measured on the first spine turn run, -0.65/s against
     # +0.15/s, and its yaw curriculum never left 10 %. The rigid twin has no yaw spine, so this
