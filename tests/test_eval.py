@@ -466,3 +466,25 @@ def test_motor_limit_agrees_with_the_model():
             tau = float(data.actuator_force[aid])
             expect = float(available_torque(np.array([tau]), np.array([speed]), motor(joint))[0])
             assert abs(tau) == pytest.approx(expect, rel=0.01), (joint, speed, error)
+
+
+def test_turn_right_commands_negative_yaw_rates(zero_policy, tmp_path, monkeypatch):
+    """``--direction right`` sweeps the same targets with negative yaw-rate commands; a bad
+    direction is a one-line problem."""
+    from scheetah.eval import turn
+
+    asked = []
+    real = turn.rollout
+
+    def spy(policy, engine, trials, seconds, vx, vy, wz, *rest):
+        asked.append(wz)
+        return real(policy, engine, trials, seconds, vx, vy, wz, *rest)
+
+    monkeypatch.setattr(turn, "rollout", spy)
+    cfg = turn.TurnConfig(
+        policy=str(zero_policy), trials=2, hold_s=1.0, window_s=0.5, direction="right", out=str(tmp_path)
+    )
+    result = turn.evaluate(cfg)
+    assert asked and all(wz < 0 for wz in asked) and asked[0] == -1.0
+    assert result["direction"] == "right" and result["in_place"] == 0.0
+    assert "choose left or right" in turn.TurnConfig(direction="up").problem()

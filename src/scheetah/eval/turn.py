@@ -6,7 +6,9 @@ saturates (``sweep_over``). Held: no fall, upright, and the standard deviation o
 ``window_s`` of the yaw rate's ``steady_s`` moving average under 15 % of its mean. A trial's
 maximum is its highest held yaw rate (each target is its own run from a stand, so a miss at a
 lower target does not stop it); the result is the median over trials, for v_x = 0 (``in_place``)
-and v_x = ``moving_vx`` (``moving``). Left turns (positive ω_z)."""
+and v_x = ``moving_vx`` (``moving``). Left turns (positive ω_z) unless ``direction`` is ``right``:
+the policies are not symmetric (a gallop has a lead leg), and session 9 measured the rigid turn
+policy at 5.0 rad/s to the left and 6.7 to the right in place."""
 
 from __future__ import annotations
 
@@ -51,6 +53,9 @@ class TurnConfig:
     """Highest target tried, rad/s."""
     moving_vx: float = 1.0
     """Forward command of the moving case, m/s."""
+    direction: str = "left"
+    """Turn direction, left (positive yaw-rate commands, the default) or right (negative ones;
+    yaw rates are then reported as positive numbers)."""
     accel: float = 2.0
     """Ramp of the commands, m/s² and rad/s²."""
     hold_s: float = 6.0
@@ -73,6 +78,8 @@ class TurnConfig:
 
     def problem(self) -> str | None:
         """What is wrong with these settings, if anything (for a one-line error)."""
+        if self.direction not in ("left", "right"):
+            return f"--direction {self.direction!r}: choose left or right"
         return sweep_problem(self)
 
 
@@ -91,15 +98,17 @@ def centripetal_acceleration(v_world: np.ndarray, wz: np.ndarray) -> np.ndarray:
 def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
     rows, last = [], None
     names = policy.joint_order
+    sign = -1.0 if cfg.direction == "right" else 1.0
     for target in targets(cfg):
         seconds = _seconds(cfg, vx, target)
         trace = rollout(
-            policy, cfg.engine, cfg.trials, seconds, vx, 0.0, target, cfg.accel, cfg.seed, bar.tick
+            policy, cfg.engine, cfg.trials, seconds, vx, 0.0, sign * target, cfg.accel, cfg.seed, bar.tick
         )
+        wz = sign * trace.wz
         n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
-        mean, std = window_stats(trace.wz[-n:], steady_steps(cfg, policy))
+        mean, std = window_stats(wz[-n:], steady_steps(cfg, policy))
         ok = held(mean, std, trace.fell, trace.upright[-n:].min(0))
-        lateral = centripetal_acceleration(trace.v_world[-n:], trace.wz[-n:])
+        lateral = centripetal_acceleration(trace.v_world[-n:], wz[-n:])
         rows.append({
             "target": target, "achieved": mean, "std": std, "held": ok, "fell": trace.fell,
             "forward": trace.vx[-n:].mean(0), "lateral": lateral,
@@ -113,8 +122,8 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
                 "target": target,
                 "spine_ranges": spine,
                 "t": trace.t,
-                "wz": trace.wz,
-                "cmd": trace.command,
+                "wz": wz,
+                "cmd": trace.command * np.array([1.0, 1.0, sign]),
                 "qpos": trace.qpos,
             }
         if sweep_over([float(r["achieved"].mean()) for r in rows], trace.fell):
@@ -132,7 +141,9 @@ def evaluate(cfg: TurnConfig, progress=None) -> dict:
         "moving": sweep(policy, cfg, cfg.moving_vx, bar),
     }
     bar.close()
-    result: dict = {"policy": str(policy.folder), "robot": policy.robot, "engine": cfg.engine}
+    result: dict = {
+        "policy": str(policy.folder), "robot": policy.robot, "engine": cfg.engine, "direction": cfg.direction
+    }  # fmt: skip
     for name, c in cases.items():
         result[name] = c["max_yaw_rate"]
         result[f"{name}_trials"] = c["trials"]
