@@ -419,6 +419,7 @@ def train(cfg: TaskConfig, run_dir: Path, resume: bool = False, show_progress: b
             signal.signal(s, h)
     bar.close()
     if rank != 0:
+        _leave_process_group()
         return run_dir / "exported"
     out = export(runner, run_dir / "exported")
     (run_dir / "summary.json").write_text(
@@ -427,4 +428,14 @@ def train(cfg: TaskConfig, run_dir: Path, resume: bool = False, show_progress: b
             indent=2,
         )
     )
+    _leave_process_group()
     return out
+
+
+def _leave_process_group() -> None:
+    """Every rank waits for rank 0's export, then closes gloo together: a rank that exits while its
+    peer still holds the connection can abort in gloo's teardown (seen once in CI: SIGABRT on rank 1
+    of the two-process test)."""
+    if torch.distributed.is_available() and torch.distributed.is_initialized():
+        torch.distributed.barrier()
+        torch.distributed.destroy_process_group()
