@@ -370,3 +370,19 @@ def test_random_episode_start_spreads_the_ends_and_leaves_the_cut_episodes_unsco
     assert ends[:10] == [int((lengths == 9 - k).sum()) for k in range(10)]  # spread, one group a step
     assert fractions[:10] == [0.1] * 10  # the cut episodes: not scored
     assert fractions[10] == 0.2  # the first whole episodes (begun at step 1) end at step 11: grow
+
+
+def test_zero_weight_terms_are_not_computed_in_the_step():
+    """The turn task's narrow yaw kernel is off (weight 0): the env leaves it out of the step;
+    with a weight set it is summed like any other term."""
+    from scheetah.tasks import make_task
+    from scheetah.train import overrides
+
+    cfg = make_task("turn", "rigid")
+    cfg.env.num_envs, cfg.env.threads = 2, 1
+    assert "track_ang_vel_z_fine" not in LocomotionEnv(cfg.env).reward_terms
+    overrides.apply(cfg, "env.rewards.track_ang_vel_z_fine.weight=4")
+    env = LocomotionEnv(cfg.env)
+    assert env.reward_terms["track_ang_vel_z_fine"].weight == 4.0
+    env.step(torch.zeros(2, env.num_actions))
+    assert float(env.episode_sums["track_ang_vel_z_fine"].min()) > 0.0

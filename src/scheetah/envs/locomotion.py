@@ -64,7 +64,7 @@ class LocomotionEnv(VecEnv):
         n, a = self.num_envs, self.num_actions
         self.default_joint_pos = torch.tensor([spec.default_angle(j) for j in self.joint_names])
         hip = cfg.hip_action_scale
-        scales = [hip if spec.joint_kind(n) == "hip" else spec.action_scale(n) for n in self.joint_names]
+        scales = [hip if spec.joint_kind(j) == "hip" else spec.action_scale(j) for j in self.joint_names]
         self.action_scale = torch.tensor(scales)
         self.ctrl_lo = _f32(self.sim.ctrl_range[:, 0])
         self.ctrl_hi = _f32(self.sim.ctrl_range[:, 1])
@@ -91,7 +91,8 @@ class LocomotionEnv(VecEnv):
         self.push_timer = torch.zeros(n)
         self.feet = FootTimers.zeros(n, debounce=cfg.contact_debounce_steps)
         self.friction = torch.full((n,), spec.FRICTION)
-        self.reward_terms = dict(cfg.rewards)
+        # a zero-weight term adds nothing; skip it in the step (config.json still lists it)
+        self.reward_terms = {k: t for k, t in cfg.rewards.items() if t.weight != 0.0}
         self.episode_sums = {name: torch.zeros(n) for name in self.reward_terms}
         self.recent_rewards: dict[str, float] = {}
         """Per-term mean episode reward (per second) of the latest episodes to end."""
