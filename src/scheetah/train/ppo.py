@@ -28,6 +28,13 @@ class PPOConfig:
     """Floor on the spine joints' noise standard deviation alone (0: none; spine robot only; not the
     paper's method). Started from the rigid twin (``--init-from-rigid``) the spine's noise falls from
     0.3 to about 0.08 within 300 iterations while the spine stays nearly straight."""
+    symmetry_augmentation: bool = False
+    """Add each mini-batch's left-right mirror image to it (rsl-rl's symmetry extension with
+    ``scheetah.mdp.symmetry.mirror``; not the paper's method). The update then sees twice the
+    samples, so it takes about twice as long."""
+    mirror_loss_coef: float = 0.0
+    """Weight of rsl-rl's mirror loss, the squared gap between the policy's action on a mirrored
+    observation and the mirror of its action (0: off; not the paper's method)."""
     learning_rate: float = 1e-3
     """Adam step size (adapted to keep the KL near ``desired_kl``)."""
     desired_kl: float = 0.01
@@ -58,6 +65,18 @@ class PPOConfig:
     compile: bool = False
     """torch.compile the actor and critic: the update 25 % faster on CPU after about 35 s of
     compilation (needs a C++ compiler)."""
+
+
+def symmetry_cfg(cfg: PPOConfig) -> dict | None:
+    """rsl-rl's ``symmetry_cfg``, or None when neither the augmentation nor the loss is on."""
+    if not cfg.symmetry_augmentation and cfg.mirror_loss_coef == 0.0:
+        return None
+    return {
+        "data_augmentation_func": "scheetah.mdp.symmetry:mirror",
+        "use_data_augmentation": cfg.symmetry_augmentation,
+        "use_mirror_loss": cfg.mirror_loss_coef > 0.0,
+        "mirror_loss_coeff": cfg.mirror_loss_coef,
+    }
 
 
 def train_cfg(cfg: PPOConfig) -> dict:
@@ -100,7 +119,7 @@ def train_cfg(cfg: PPOConfig) -> dict:
             "desired_kl": cfg.desired_kl,
             "normalize_advantage_per_mini_batch": False,
             "rnd_cfg": None,
-            "symmetry_cfg": None,
+            "symmetry_cfg": symmetry_cfg(cfg),
         },
         "actor": actor,
         "critic": model,
