@@ -222,6 +222,7 @@ def lap(policy: Policy, cfg: Figure8Config, vx: float, tick=None) -> dict:
         "velocity_error": float(np.mean([np.mean(speed_err[i]) for i in np.flatnonzero(ok)]))
         if ok.any()
         else None,
+        "path_error_worst": float(max(np.mean(errors[i]) for i in np.flatnonzero(ok))) if ok.any() else None,
         "completed": int(ok.sum()),
         "trials": cfg.trials,
         "gain": gain,

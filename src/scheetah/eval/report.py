@@ -69,8 +69,9 @@ class AllConfig:
     out: str = "out/eval"
     """Folder for <experiment>-<robot>/results.json, the plots and report.md."""
     trials: int = 0
-    """Trials per experiment; 0 uses each experiment's quick default (speed/turn 8, figure-8 2,
-    righting 100)."""
+    """Trials per experiment; 0 uses each experiment's quick default (speed/turn 8, figure-8 8,
+    righting 100). The figure-8 ran 2 laps until session 10: one policy's 2 m/s path error
+    ranged 0.04-0.11 m between sets of 2-4 laps."""
     experiments: str = "speed,turn,figure8,righting"
     """Which experiments, comma-separated."""
     engines: str = "mujoco"
@@ -85,7 +86,7 @@ def run_all(cfg: AllConfig, progress=print, bar: bool = False) -> Path:
     makers = {
         "speed": (speed.SpeedConfig, speed.evaluate, 8),
         "turn": (turn.TurnConfig, turn.evaluate, 8),
-        "figure8": (figure8.Figure8Config, figure8.evaluate, 2),
+        "figure8": (figure8.Figure8Config, figure8.evaluate, 8),
         "righting": (righting.RightingConfig, righting.evaluate, 100),
     }
     from scheetah.policy import Policy, PolicyError
@@ -323,6 +324,18 @@ def render(results: dict, out: Path) -> str:
                 p = PAPER["figure8"][robot][vx]
                 cells += [here, f"{p[0]} / {p[1]} / {p[2]}"]
             lines.append(f"| {vx} | " + " | ".join(cells) + " |")
+        notes = []
+        for robot in ("spine", "rigid"):
+            x = (r.get(f"figure8-{robot}") or {}).get("2.0")
+            if x and x.get("path_error_worst") is not None:
+                notes.append(
+                    f"{robot} {x['completed']} of {x['trials']} laps, worst {x['path_error_worst']:.3f} m"
+                )
+        if notes:
+            lines += [
+                "",
+                "Time: the median lap; errors: the mean over the laps. At 2.0 m/s: " + "; ".join(notes) + ".",
+            ]
         lines += [""] + _plots(out, "figure8", r)
     if "righting-spine" in r or "righting-rigid" in r:
         lines += [
