@@ -71,3 +71,23 @@ def test_an_observation_term_without_a_mirror_rule_is_refused(monkeypatch):
             symmetry.group_mirror("policy", "spine")
     finally:
         symmetry.group_mirror.cache_clear()
+
+
+def test_rsl_rl_augmentation_appends_the_mirror_images():
+    """``mirror`` is what rsl-rl calls: the batch, then its mirror image, for every group."""
+    from types import SimpleNamespace
+
+    from tensordict import TensorDict
+
+    env = SimpleNamespace(cfg=SimpleNamespace(robot="spine"))
+    g = torch.Generator().manual_seed(0)
+    obs = TensorDict(
+        {"policy": torch.randn(3, 57, generator=g), "critic": torch.randn(3, 63, generator=g)}, [3]
+    )
+    actions = torch.randn(3, 15, generator=g)
+    out_obs, out_act = symmetry.mirror(env, obs, actions)
+    assert out_obs.batch_size == torch.Size([6]) and out_act.shape == (6, 15)
+    assert torch.equal(out_obs["policy"][:3], obs["policy"])
+    assert torch.equal(out_obs["critic"][3:], symmetry.mirror_group(obs["critic"], "critic", "spine"))
+    assert float(out_act[3, 12]) == -float(actions[0, 12])  # the yaw spine flips sign
+    assert symmetry.mirror(env, None, actions)[0] is None

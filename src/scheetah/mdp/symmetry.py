@@ -19,6 +19,7 @@ from __future__ import annotations
 from functools import cache
 
 import torch
+from tensordict import TensorDict
 
 from scheetah.mdp import observations
 from scheetah.robot import spec
@@ -84,10 +85,16 @@ def mirror_group(x: torch.Tensor, group: str, robot: str) -> torch.Tensor:
     return x[:, index] * sign.to(x.dtype)
 
 
+@cache
+def _action_mirror(robot: str) -> tuple[torch.Tensor, torch.Tensor]:
+    index, sign = joint_mirror(spec.joint_names(robot))
+    return torch.tensor(index), torch.tensor(sign)
+
+
 def mirror_actions(a: torch.Tensor, robot: str) -> torch.Tensor:
     """The mirror image of a batch of actions (joint order of ``spec.joint_names(robot)``)."""
-    index, sign = joint_mirror(spec.joint_names(robot))
-    return a[:, index] * torch.tensor(sign, dtype=a.dtype)
+    index, sign = _action_mirror(robot)
+    return a[:, index] * sign.to(a.dtype)
 
 
 def mirror(env, obs=None, actions=None):
@@ -95,9 +102,9 @@ def mirror(env, obs=None, actions=None):
     robot = env.cfg.robot
     out_obs = out_act = None
     if obs is not None:
-        mirrored = obs.clone()
-        for key in obs.keys():
-            mirrored[key] = mirror_group(obs[key], key, robot)
+        mirrored = TensorDict(
+            {key: mirror_group(obs[key], key, robot) for key in obs.keys()}, batch_size=obs.batch_size
+        )
         out_obs = torch.cat([obs, mirrored], dim=0)
     if actions is not None:
         out_act = torch.cat([actions, mirror_actions(actions, robot)], dim=0)
