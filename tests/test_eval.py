@@ -488,3 +488,25 @@ def test_turn_right_commands_negative_yaw_rates(zero_policy, tmp_path, monkeypat
     assert asked and all(wz < 0 for wz in asked) and asked[0] == -1.0
     assert result["direction"] == "right" and result["in_place"] == 0.0
     assert "choose left or right" in turn.TurnConfig(direction="up").problem()
+
+
+def test_the_eval_floor_friction_is_the_one_asked_for(zero_policy):
+    """--friction sets the floor: a standing robot shoved to 1 m/s on a floor of friction 0.2 slides,
+    slowing by mu g = 1.96 m/s², so 0.2 s later it moves at 1 - 0.2 * 9.81 * 0.2 = 0.61 m/s; on the
+    model's floor (1.0) its feet grip and it slows far more. A coefficient of 0 is refused."""
+    from scheetah.eval.rollout import eval_env
+    from scheetah.eval.turn import TurnConfig
+
+    def shoved(mu: float) -> float:
+        env = eval_env(Policy(zero_policy), 1, 2.0, 0.0, 0.0, 0.0, 2.0, friction=mu, observation_noise=False)
+        zero = torch.zeros(1, env.num_actions)
+        for _ in range(25):  # settle on the feet
+            env.step(zero)
+        env.sim.qvel[:, 0] = 1.0
+        for _ in range(10):  # 0.2 s
+            env.step(zero)
+        return float(env.sim.qvel[0, 0])
+
+    assert shoved(0.2) == pytest.approx(1.0 - 0.2 * 9.81 * 0.2, abs=0.05)
+    assert shoved(1.0) < 0.5
+    assert "friction coefficient" in TurnConfig(friction=0.0).problem()

@@ -26,9 +26,10 @@ import numpy as np
 import torch
 
 from scheetah.eval.progress import start
-from scheetah.eval.rollout import eval_env
+from scheetah.eval.rollout import eval_env, friction_problem
 from scheetah.mdp.math import quat_rotate
 from scheetah.policy import Policy, resolve
+from scheetah.robot import spec
 
 RADIUS, STRAIGHT = 1.0, 4.0
 
@@ -135,6 +136,10 @@ class Figure8Config:
     """A lap not finished by then is a failure."""
     seed: int = 0
     """Seed of the observation noise."""
+    friction: float = spec.FRICTION
+    """Foot-floor friction coefficient of the floor (MuJoCo engine; the model's is 1.0, training
+    randomises 0.3-1.0 unless a policy's config says otherwise): how a policy copes with a
+    slipperier floor."""
     engine: str = "mujoco"
     """Physics engine: mujoco only (the paper ran the figure-8 in MuJoCo alone)."""
     video: bool = True
@@ -150,6 +155,8 @@ class Figure8Config:
             return f"--speeds must be comma-separated numbers, got {self.speeds!r}"
         if self.engine != "mujoco":
             return f"--engine {self.engine}: the figure-8 runs in MuJoCo only, as in the paper"
+        if (bad := friction_problem(self.friction)) is not None:
+            return bad
         if not speeds or min(speeds) <= 0 or self.trials < 1 or self.timeout_s <= 0 or self.lookahead <= 0:
             return "--speeds, --trials, --lookahead and --timeout-s must be positive"
         if self.gain < 0:
@@ -172,7 +179,9 @@ def pursuit_gain(cfg: Figure8Config, vx: float) -> float:
 def lap(policy: Policy, cfg: Figure8Config, vx: float, tick=None) -> dict:
     heading = start_heading()
     gain = pursuit_gain(cfg, vx)
-    env = eval_env(policy, cfg.trials, cfg.timeout_s, vx, 0.0, 0.0, accel=2.0, seed=cfg.seed)
+    env = eval_env(
+        policy, cfg.trials, cfg.timeout_s, vx, 0.0, 0.0, accel=2.0, seed=cfg.seed, friction=cfg.friction
+    )
     env.cfg.heading, env.cfg.random_heading = heading, False
     env.cfg.commands.yaw_accel = (50.0, 50.0)  # the controller's command takes effect at once
     env.reset()

@@ -12,6 +12,7 @@ from scheetah.envs.config import DomainRandConfig, EnvConfig
 from scheetah.envs.locomotion import LocomotionEnv
 from scheetah.mdp.commands import CommandConfig
 from scheetah.policy import Policy
+from scheetah.robot import spec
 
 
 @dataclass
@@ -46,9 +47,26 @@ class Trace:
     """(T, N, A) motor torques at the end of each control step, N·m (MuJoCo engine)."""
 
 
+def floor(friction: float = spec.FRICTION) -> DomainRandConfig:
+    """No randomisation, and every robot on a floor of this friction coefficient."""
+    dr = DomainRandConfig.off()
+    if friction != spec.FRICTION:
+        dr.friction, dr.friction_range = True, (friction, friction)
+    return dr
+
+
+def friction_problem(friction: float) -> str | None:
+    """The one-line error for a floor friction no contact can have."""
+    if not 0 < friction <= 5:
+        return f"--friction {friction}: the floor's friction coefficient must be in (0, 5]"
+    return None
+
+
 def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, wz: float, accel: float,
-             seed: int = 0, threads: int = 0, observation_noise: bool = True) -> LocomotionEnv:  # fmt: skip
-    """The training env with no randomisation, commands fixed at (vx, vy, wz) and ramped at ``accel``."""
+             seed: int = 0, threads: int = 0, observation_noise: bool = True,
+             friction: float = spec.FRICTION) -> LocomotionEnv:  # fmt: skip
+    """The training env with no randomisation, commands fixed at (vx, vy, wz) and ramped at ``accel``,
+    on a floor of foot-floor friction coefficient ``friction`` (the model's own by default)."""
     commands = CommandConfig(
         lin_vel_x=(vx, vx), lin_vel_y=(vy, vy), ang_vel_z=(wz, wz), resample_s=1e9, small_lin=0.0,
         standing_fraction=0.0, ramp=True, lin_accel=(accel, accel), yaw_accel=(accel, accel),
@@ -56,7 +74,7 @@ def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, 
     cfg = EnvConfig(
         robot=policy.robot, num_envs=robots, threads=threads, seed=seed, episode_length_s=seconds + 1.0,
         hip_action_scale=policy.hip_action_scale,
-        commands=commands, randomization=DomainRandConfig.off(), joint_noise=0.0, random_heading=False,
+        commands=commands, randomization=floor(friction), joint_noise=0.0, random_heading=False,
         observation_noise=observation_noise,
     )  # fmt: skip
     return LocomotionEnv(cfg)

@@ -24,8 +24,9 @@ import numpy as np
 from scheetah.eval import motors
 from scheetah.eval.gait import analyse, diagram
 from scheetah.eval.progress import start
-from scheetah.eval.rollout import Trace, eval_env, run
+from scheetah.eval.rollout import Trace, eval_env, friction_problem, run
 from scheetah.policy import Policy, resolve
+from scheetah.robot import spec
 
 SPINE = ("yaw_spine", "pitch_spine", "roll_spine")
 
@@ -60,6 +61,10 @@ class SpeedConfig:
     as unsteady; 0 compares the raw control-step samples."""
     seed: int = 0
     """Seed of the observation noise."""
+    friction: float = spec.FRICTION
+    """Foot-floor friction coefficient of the floor (MuJoCo engine; the model's is 1.0, training
+    randomises 0.3-1.0 unless a policy's config says otherwise): how a policy copes with a
+    slipperier floor."""
     engine: str = "mujoco"
     """Physics engine: mujoco (the training engine) or bullet (PyBullet on the URDF)."""
     video: bool = True
@@ -74,6 +79,10 @@ class SpeedConfig:
 
 def sweep_problem(cfg) -> str | None:
     """The checks every target sweep (speed, turn) shares."""
+    if (bad := friction_problem(cfg.friction)) is not None:
+        return bad
+    if cfg.engine == "bullet" and cfg.friction != spec.FRICTION:
+        return "--friction: the bullet engine runs on the URDF's own floor; use --engine mujoco"
     if cfg.trials < 1 or cfg.step <= 0 or cfg.accel <= 0 or cfg.hold_s <= 0:
         return "--trials, --step, --accel and --hold-s must be positive"
     if not 0 < cfg.window_s <= cfg.hold_s:
@@ -131,7 +140,7 @@ def top_speeds(achieved: np.ndarray, ok: np.ndarray) -> np.ndarray:
 
 
 def rollout(policy: Policy, engine: str, trials: int, seconds: float, vx: float, vy: float, wz: float,
-            accel: float, seed: int, tick=None) -> Trace:  # fmt: skip
+            accel: float, seed: int, tick=None, friction: float = spec.FRICTION) -> Trace:  # fmt: skip
     """Trials under a ramped command in the chosen engine."""
     if engine == "bullet":
         from scheetah.eval import bullet
@@ -139,7 +148,8 @@ def rollout(policy: Policy, engine: str, trials: int, seconds: float, vx: float,
         return bullet.run(policy, trials, seconds, vx, vy, wz, accel, seed, tick)
     if engine != "mujoco":
         raise ValueError(f"unknown engine {engine!r}: choose mujoco or bullet")
-    return run(policy, eval_env(policy, trials, seconds, vx, vy, wz, accel, seed), seconds, tick)
+    env = eval_env(policy, trials, seconds, vx, vy, wz, accel, seed, friction=friction)
+    return run(policy, env, seconds, tick)
 
 
 def targets(cfg) -> list[float]:
@@ -150,7 +160,9 @@ def targets(cfg) -> list[float]:
 
 def _target_run(policy: Policy, cfg: SpeedConfig, target: float, tick=None) -> tuple[Trace, dict]:
     seconds = target / cfg.accel + cfg.hold_s
-    trace = rollout(policy, cfg.engine, cfg.trials, seconds, target, 0.0, 0.0, cfg.accel, cfg.seed, tick)
+    trace = rollout(
+        policy, cfg.engine, cfg.trials, seconds, target, 0.0, 0.0, cfg.accel, cfg.seed, tick, cfg.friction
+    )
     n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
     v = trace.v_world[-n:, :, 0]  # robots start facing +x
     mean, std = window_stats(v, steady_steps(cfg, policy))

@@ -31,6 +31,7 @@ from scheetah.eval.speed import (
     window_stats,
 )
 from scheetah.policy import Policy, resolve
+from scheetah.robot import spec
 
 
 @dataclass
@@ -69,6 +70,10 @@ class TurnConfig:
     shipped until session 7); 0 compares the raw control-step samples."""
     seed: int = 0
     """Seed of the observation noise."""
+    friction: float = spec.FRICTION
+    """Foot-floor friction coefficient of the floor (MuJoCo engine; the model's is 1.0, training
+    randomises 0.3-1.0 unless a policy's config says otherwise): how a policy copes with a
+    slipperier floor."""
     engine: str = "mujoco"
     """Physics engine: mujoco (the training engine) or bullet (PyBullet on the URDF)."""
     video: bool = True
@@ -102,7 +107,17 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
     for target in targets(cfg):
         seconds = _seconds(cfg, vx, target)
         trace = rollout(
-            policy, cfg.engine, cfg.trials, seconds, vx, 0.0, sign * target, cfg.accel, cfg.seed, bar.tick
+            policy,
+            cfg.engine,
+            cfg.trials,
+            seconds,
+            vx,
+            0.0,
+            sign * target,
+            cfg.accel,
+            cfg.seed,
+            bar.tick,
+            cfg.friction,
         )
         wz = sign * trace.wz
         n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
