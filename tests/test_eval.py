@@ -476,9 +476,9 @@ def test_turn_right_commands_negative_yaw_rates(zero_policy, tmp_path, monkeypat
     asked = []
     real = turn.rollout
 
-    def spy(policy, engine, trials, seconds, vx, vy, wz, *rest):
+    def spy(policy, cfg, seconds, vx, wz, *rest):
         asked.append(wz)
-        return real(policy, engine, trials, seconds, vx, vy, wz, *rest)
+        return real(policy, cfg, seconds, vx, wz, *rest)
 
     monkeypatch.setattr(turn, "rollout", spy)
     cfg = turn.TurnConfig(

@@ -139,16 +139,16 @@ def top_speeds(achieved: np.ndarray, ok: np.ndarray) -> np.ndarray:
     return np.where(ok, achieved, 0.0).max(0, initial=0.0)
 
 
-def rollout(policy: Policy, engine: str, trials: int, seconds: float, vx: float, vy: float, wz: float,
-            accel: float, seed: int, tick=None, friction: float = spec.FRICTION) -> Trace:  # fmt: skip
-    """Trials under a ramped command in the chosen engine."""
-    if engine == "bullet":
+def rollout(policy: Policy, cfg, seconds: float, vx: float, wz: float, tick=None) -> Trace:
+    """``cfg.trials`` robots under a command ramped at ``cfg.accel`` to (vx, 0, wz), in ``cfg.engine``
+    with ``cfg.seed`` and on ``cfg.friction`` (a speed or turn config)."""
+    if cfg.engine == "bullet":
         from scheetah.eval import bullet
 
-        return bullet.run(policy, trials, seconds, vx, vy, wz, accel, seed, tick)
-    if engine != "mujoco":
-        raise ValueError(f"unknown engine {engine!r}: choose mujoco or bullet")
-    env = eval_env(policy, trials, seconds, vx, vy, wz, accel, seed, friction=friction)
+        return bullet.run(policy, cfg.trials, seconds, vx, 0.0, wz, cfg.accel, cfg.seed, tick)
+    if cfg.engine != "mujoco":
+        raise ValueError(f"unknown engine {cfg.engine!r}: choose mujoco or bullet")
+    env = eval_env(policy, cfg.trials, seconds, vx, 0.0, wz, cfg.accel, cfg.seed, friction=cfg.friction)
     return run(policy, env, seconds, tick)
 
 
@@ -160,9 +160,7 @@ def targets(cfg) -> list[float]:
 
 def _target_run(policy: Policy, cfg: SpeedConfig, target: float, tick=None) -> tuple[Trace, dict]:
     seconds = target / cfg.accel + cfg.hold_s
-    trace = rollout(
-        policy, cfg.engine, cfg.trials, seconds, target, 0.0, 0.0, cfg.accel, cfg.seed, tick, cfg.friction
-    )
+    trace = rollout(policy, cfg, seconds, target, 0.0, tick)
     n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
     v = trace.v_world[-n:, :, 0]  # robots start facing +x
     mean, std = window_stats(v, steady_steps(cfg, policy))

@@ -106,19 +106,7 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
     sign = -1.0 if cfg.direction == "right" else 1.0
     for target in targets(cfg):
         seconds = _seconds(cfg, vx, target)
-        trace = rollout(
-            policy,
-            cfg.engine,
-            cfg.trials,
-            seconds,
-            vx,
-            0.0,
-            sign * target,
-            cfg.accel,
-            cfg.seed,
-            bar.tick,
-            cfg.friction,
-        )
+        trace = rollout(policy, cfg, seconds, vx, sign * target, bar.tick)
         wz = sign * trace.wz
         n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
         mean, std = window_stats(wz[-n:], steady_steps(cfg, policy))
