@@ -102,6 +102,40 @@ def test_the_hip_action_scale_travels_from_training_to_every_evaluation(exported
     assert trained["action_scale"][hip] == 0.2 and trained["action_scale"][hip + 1] == 0.25
 
 
+def test_the_physics_step_and_armature_travel_from_training_to_every_evaluation(exported, tmp_path):
+    """A policy trained at 2.5 ms steps with no armature (env.physics_dt, env.decimation,
+    env.armature) is evaluated so: 8 steps per 20 ms control step, and the calf, now without the
+    0.01 kg m^2 of rotor inertia, gets further towards a 0.25 rad step of its target in one control
+    step. A policy.json whose step and decimation do not make its control_dt is refused."""
+    from scheetah.eval.rollout import eval_env
+    from scheetah.train.run import policy_description
+
+    desc = json.loads((exported / "policy.json").read_text())
+    assert (desc["physics_dt"], desc["decimation"], desc["armature"]) == (0.005, 4, 0.01)
+    light = tmp_path / "light"
+    shutil.copytree(exported, light)
+    light_physics = {"physics_dt": 0.0025, "decimation": 8, "armature": 0.0}
+    (light / "policy.json").write_text(json.dumps(desc | light_physics))
+    moved = {}
+    for name, folder in (("spec", exported), ("light", light)):
+        policy = Policy(folder)
+        env = eval_env(policy, 1, 1.0, 0.0, 0.0, 0.0, 2.0, observation_noise=False)
+        calf = policy.joint_order.index("FL_calf")
+        q0 = float(env.sim.qpos[0, env.sim.qadr[calf]])
+        action = torch.zeros(1, 15)
+        action[0, calf] = 1.0
+        env.step(action)
+        moved[name] = float(env.sim.qpos[0, env.sim.qadr[calf]]) - q0
+        if name == "light":
+            assert env.physics_dt == 0.0025 and env.dt == pytest.approx(0.02) and env.sim.substeps == 8
+            assert env.sim.model.dof_armature[env.sim.vadr].max() == 0.0
+            assert policy_description(env, "gallop")["armature"] == 0.0
+    assert 0 < moved["spec"] < moved["light"] < 0.3
+    (light / "policy.json").write_text(json.dumps(desc | {"physics_dt": 0.0025}))
+    with pytest.raises(PolicyError, match="physics_dt x decimation must be control_dt"):
+        Policy(light)
+
+
 def test_track_on_the_zero_policy_stands_still(zero_policy, tmp_path):
     from scheetah.eval.track import TrackConfig, evaluate
 

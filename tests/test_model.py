@@ -288,3 +288,20 @@ def test_contacts_only_with_floor(model):
     colliding = {model.geom(i).name for i in range(model.ngeom) if model.geom_contype[i]}
     assert {"trunk_front", "trunk_rear", "FL_thigh", "RR_calf", "FL_foot"} <= colliding
     assert model.geom_conaffinity[floor] == 1 and model.geom_contype[floor] == 0
+
+
+@pytest.mark.parametrize(("timestep", "calm"), [(0.005, False), (0.0025, True)])
+def test_without_armature_the_calves_need_the_smaller_step(timestep, calm):
+    """The reason ``EnvConfig.armature`` 0 goes with ``physics_dt`` 0.0025: holding its home pose,
+    the rigid robot's joints settle with the spec's 0.01 kg m^2 at 5 ms, and with none they chatter
+    there (joint speeds flip sign step to step, rad/s of noise) but settle again at 2.5 ms."""
+    from scheetah.sim.batch import BatchSim
+
+    sim = BatchSim("rigid", 1, nthread=1, substeps=int(round(0.02 / timestep)), timestep=timestep, armature=0.0)
+    sim.ctrl[:] = sim.qpos[:, sim.qadr]
+    speeds = []
+    for _ in range(100):  # 2 s
+        sim.step()
+        speeds.append(np.array(sim.qvel[0, sim.vadr]))
+    spread = np.std(speeds[75:], axis=0).max()  # the last 0.5 s
+    assert (spread < 0.1) if calm else (spread > 1.0)

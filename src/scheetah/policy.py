@@ -76,6 +76,7 @@ class Policy:
                 f"{desc_file}: observation layout differs from this version's ({expected['size']})"
             )
         self.hip_action_scale = self._hip_action_scale(desc_file)
+        self.physics = self._physics(desc_file)
         import onnxruntime as ort
 
         try:
@@ -99,6 +100,22 @@ class Policy:
             if spec.joint_kind(j) != "hip" and abs(float(s) - spec.action_scale(j)) > 1e-6:
                 raise PolicyError(f"{desc_file}: action scale of {j} is {s}, not {spec.action_scale(j)}")
         return next(iter(hips))
+
+    def _physics(self, desc_file: Path) -> dict:
+        """The physics the policy was trained on, as ``EnvConfig`` fields: every evaluation runs it
+        there. Policies exported before the armature was recorded ran on the spec's."""
+        d = self.desc
+        try:
+            out = {"physics_dt": float(d.get("physics_dt", 0.005)), "decimation": int(d.get("decimation", 4))}
+            out["armature"] = None if d.get("armature") is None else float(d["armature"])
+        except (TypeError, ValueError):
+            raise PolicyError(f"{desc_file}: physics_dt, decimation and armature must be numbers") from None
+        control = out["physics_dt"] * out["decimation"]
+        if not 0 < out["physics_dt"] <= 0.02 or abs(control - float(d.get("control_dt", control))) > 1e-9:
+            raise PolicyError(f"{desc_file}: physics_dt x decimation must be control_dt, physics_dt <= 0.02")
+        if out["armature"] is not None and not 0 <= out["armature"] <= 1:
+            raise PolicyError(f"{desc_file}: armature must be in [0, 1] kg m^2")
+        return out
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         return self.session.run(None, {"obs": np.asarray(obs, dtype=np.float32)})[0]

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 from scheetah.mdp import rewards as R
 from scheetah.mdp.commands import CommandConfig
-from scheetah.robot import spec
+from scheetah.robot import build, spec
 
 
 @dataclass
@@ -76,6 +76,15 @@ class EnvConfig:
     """Episode length; reaching it is a time-out, not a failure."""
     decimation: int = 4
     """Physics steps per control step (0.005 s x 4 = 50 Hz)."""
+    physics_dt: float = build.TIMESTEP
+    """Physics time step, s (the robot model's 0.005 by default). Halve it and double
+    ``decimation`` to keep the 50 Hz policy: a lighter ``armature`` needs the smaller step."""
+    armature: float | None = None
+    """Reflected rotor inertia of every actuated joint, kg·m²; None keeps the robot spec's
+    (``spec.Motor.armature``, 0.01). The reference release has none (0). With 0 the light calves
+    chatter at 0.005 s steps (the motor's back-EMF acts as damping, which an explicit step
+    over-corrects once the inertia is that of the bare calf); at 0.0025 they do not. Exported in
+    policy.json with ``physics_dt`` and ``decimation``; every evaluation runs the policy on them."""
     action_clip: float = 100.0
     """Actions are clipped to ±this before scaling (robot_lab)."""
     observation_noise: bool = True

@@ -41,11 +41,16 @@ class LocomotionEnv(VecEnv):
         spec.check_variant(cfg.robot)
         if cfg.num_envs < 1 or cfg.decimation < 1 or cfg.episode_length_s <= 0:
             raise ValueError("num_envs and decimation must be positive, episode_length_s > 0")
+        if not 0 < cfg.physics_dt <= 0.02 or (cfg.armature is not None and not 0 <= cfg.armature <= 1):
+            raise ValueError("physics_dt must be in (0, 0.02] s and armature in [0, 1] kg m^2")
         if cfg.reset_mode not in ("stand", "fall"):
             raise ValueError(f"unknown reset_mode {cfg.reset_mode!r}: choose stand or fall")
         self.cfg = cfg
         self.device = "cpu"
-        self.sim = BatchSim(cfg.robot, cfg.num_envs, nthread=cfg.threads or None, substeps=cfg.decimation)
+        self.sim = BatchSim(
+            cfg.robot, cfg.num_envs, nthread=cfg.threads or None, substeps=cfg.decimation,
+            timestep=cfg.physics_dt, armature=cfg.armature,
+        )  # fmt: skip
         self.num_envs = cfg.num_envs
         self.joint_names = self.sim.joint_names
         self.num_actions = len(self.joint_names)

@@ -72,7 +72,7 @@ def success(trunk_touched: np.ndarray, gravity_z_end: np.ndarray, feet_down_end:
 def drop(policy: Policy, cfg: RightingConfig, roll: float, pitch: float, tick=None) -> dict:
     env_cfg = EnvConfig(
         robot=policy.robot, num_envs=cfg.trials, seed=cfg.seed, reset_mode="fall", fall_height=cfg.height,
-        hip_action_scale=policy.hip_action_scale,
+        hip_action_scale=policy.hip_action_scale, **policy.physics,
         fall_orientation=f"{roll},{pitch}", fall_orientation_noise_deg=cfg.noise_deg, joint_noise=0.1,
         episode_length_s=cfg.seconds + 1.0, contact_grace_s=1e9, randomization=DomainRandConfig.off(),
         commands=CommandConfig(lin_vel_x=(0.0, 0.0), lin_vel_y=(0.0, 0.0), ang_vel_z=(0.0, 0.0), ramp=False,

@@ -73,7 +73,7 @@ def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, 
     )  # fmt: skip
     cfg = EnvConfig(
         robot=policy.robot, num_envs=robots, threads=threads, seed=seed, episode_length_s=seconds + 1.0,
-        hip_action_scale=policy.hip_action_scale,
+        hip_action_scale=policy.hip_action_scale, **policy.physics,
         commands=commands, randomization=floor(friction), joint_noise=0.0, random_heading=False,
         observation_noise=observation_noise,
     )  # fmt: skip

@@ -31,12 +31,25 @@ class BatchSim:
     simulation at its next call. ``step`` returns the sensor readings of every substep.
     """
 
-    def __init__(self, robot: str, num_envs: int, nthread: int | None = None, substeps: int = 4):
+    def __init__(
+        self,
+        robot: str,
+        num_envs: int,
+        nthread: int | None = None,
+        substeps: int = 4,
+        timestep: float | None = None,
+        armature: float | None = None,
+    ):
         spec.check_variant(robot)
         if num_envs < 1:
             raise ValueError(f"num_envs must be at least 1, got {num_envs}")
         self.robot = robot
         self.model = build.load_model(robot)
+        m = self.model
+        if timestep is not None:
+            m.opt.timestep = timestep
+        if armature is not None:
+            m.dof_armature[[m.joint(n).dofadr[0] for n in spec.joint_names(robot)]] = armature
         self.num_envs = num_envs
         self.substeps = substeps
         self.nthread = max(1, min(nthread or default_threads(), num_envs))

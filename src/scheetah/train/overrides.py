@@ -8,6 +8,8 @@ from scheetah.mdp.rewards import RewardTerm
 
 
 def _parse(text: str, like):
+    if like is None:  # an optional number left unset
+        return float(text)
     if isinstance(like, bool):
         if text.lower() in ("1", "true", "yes", "on"):
             return True
@@ -57,7 +59,11 @@ def apply(cfg, assignment: str) -> None:
                 raise ValueError(f"--set {key}: a reward term has 'weight' and 'params.<name>'")
             object.__setattr__(obj, "weight", float(text))
         elif dataclasses.is_dataclass(obj) and hasattr(obj, last):
-            setattr(obj, last, _parse(text, getattr(obj, last)))
+            types = {f.name: str(f.type) for f in dataclasses.fields(obj)}
+            if "None" in types.get(last, "") and text.strip().lower() == "none":  # an optional field
+                setattr(obj, last, None)
+            else:
+                setattr(obj, last, _parse(text, getattr(obj, last)))
         else:
             raise ValueError(f"--set {key}: no field {last!r}")
     except ValueError as exc:

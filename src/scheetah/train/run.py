@@ -206,6 +206,7 @@ def newest_checkpoint(run_dir: Path) -> Path | None:
 def policy_description(env: LocomotionEnv, task: str) -> dict:
     """Enough for a program outside this project to run the exported policy."""
     names = env.joint_names
+    arm = float(env.sim.model.dof_armature[env.sim.vadr].max())  # one value for every motor
     return {
         "format": "scheetah-policy/1",
         "robot": env.cfg.robot,
@@ -221,9 +222,10 @@ def policy_description(env: LocomotionEnv, task: str) -> dict:
         "control_dt": env.dt,
         "physics_dt": env.physics_dt,
         "decimation": env.cfg.decimation,
+        "armature": arm,
         "motors": {
-            "legs": dataclasses.asdict(spec.LEG_MOTOR),
-            "spine": dataclasses.asdict(spec.SPINE_MOTOR),
+            "legs": dataclasses.asdict(spec.LEG_MOTOR) | {"armature": arm},
+            "spine": dataclasses.asdict(spec.SPINE_MOTOR) | {"armature": arm},
         },
     }
 
