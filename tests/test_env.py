@@ -386,3 +386,31 @@ def test_zero_weight_terms_are_not_computed_in_the_step():
     assert env.reward_terms["track_ang_vel_z_fine"].weight == 4.0
     env.step(torch.zeros(2, env.num_actions))
     assert float(env.episode_sums["track_ang_vel_z_fine"].min()) > 0.0
+
+
+def test_the_spine_assist_stiffens_the_spine_and_fades_out():
+    """``spine_assist_stiffness``: the spring fades geometrically to nothing, and a standing robot
+    that swings its rear legs far back bends its pitch spine a fifth as much under it."""
+    cfg = EnvConfig(robot="spine", num_envs=1, threads=1, randomization=DomainRandConfig.off(),
+                    spine_assist_stiffness=3000.0, spine_assist_iterations=100, joint_noise=0.0)  # fmt: skip
+    env = LocomotionEnv(cfg)
+    assert env.spine_assist == 3000.0
+    env.set_iteration(50)
+    assert env.spine_assist == pytest.approx(3000.0 * 0.1)  # geometric: halfway is 10 %
+    env.set_iteration(100)
+    assert env.spine_assist == 0.0
+
+    def bend(iteration: int) -> float:
+        env.set_iteration(iteration)
+        env.reset()
+        pitch = env.joint_names.index("pitch_spine")
+        lift = torch.zeros(1, 15)
+        lift[0, [env.joint_names.index(f"R{s}_thigh") for s in "LR"]] = -4.0  # rear thighs 1 rad forward
+        worst = 0.0
+        for _ in range(25):  # 0.5 s
+            env.step(lift)
+            worst = max(worst, abs(float(env.sim.qpos[0, env.sim.qadr[pitch]])))
+        return worst
+
+    free, held = bend(100), bend(0)
+    assert held < 0.2 * free and free > 0.02

@@ -297,7 +297,9 @@ def test_without_armature_the_calves_need_the_smaller_step(timestep, calm):
     there (joint speeds flip sign step to step, rad/s of noise) but settle again at 2.5 ms."""
     from scheetah.sim.batch import BatchSim
 
-    sim = BatchSim("rigid", 1, nthread=1, substeps=int(round(0.02 / timestep)), timestep=timestep, armature=0.0)
+    sim = BatchSim(
+        "rigid", 1, nthread=1, substeps=int(round(0.02 / timestep)), timestep=timestep, armature=0.0
+    )
     sim.ctrl[:] = sim.qpos[:, sim.qadr]
     speeds = []
     for _ in range(100):  # 2 s

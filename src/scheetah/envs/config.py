@@ -108,6 +108,16 @@ class EnvConfig:
     contact bounces); 0 takes every reading as it comes."""
     contact_grace_s: float = 0.1
     """Trunk/spine/thigh floor contacts end an episode only after this long since the reset."""
+    spine_assist_stiffness: float = 0.0
+    """Training aid, off at 0: a spring on each spine joint (N·m/rad, towards straight, with a
+    damper of 2 % of it in N·m·s/rad) that starts nearly rigid and fades out geometrically to 1 %
+    over ``spine_assist_iterations`` training iterations, then is gone. A spine run started from
+    the rigid twin (``--init-from-rigid``) meets the spine's compliance gradually instead of all at
+    once: the spine motor's 150 N·m/rad and 50 N·m cannot hold the trunk straight under a gallop's
+    loads (the rigid gallop transplanted runs 4.33 m/s on the spine robot, 5.21 with the spine
+    stiffened by 3000 N·m/rad). Evaluations never have it."""
+    spine_assist_iterations: int = 0
+    """Training iterations over which ``spine_assist_stiffness`` fades out."""
     hip_action_scale: float = spec.ACTION_SCALE["hip"]
     """Hip (abduction) target per unit action, rad (the release's 0.125; thigh, calf and spine keep
     ``spec.ACTION_SCALE``). Exported in policy.json, which every evaluation reads it from. Session

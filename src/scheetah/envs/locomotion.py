@@ -106,6 +106,7 @@ class LocomotionEnv(VecEnv):
         self._gravity = torch.tensor([0.0, 0.0, -1.0]).expand(n, 3)
         self._last_joint_vel = torch.zeros(n, a)
         self._init_randomization()
+        self._init_spine_assist()
         self._last_rec = np.zeros((n, cfg.decimation, self.sim.model.nsensordata))
         self._reset_envs(torch.arange(n))
         self.state = self._read_state(self._last_rec, fresh=torch.ones(n, dtype=torch.bool))
@@ -436,6 +437,38 @@ class LocomotionEnv(VecEnv):
         log["Episode_Termination/diverged"] = n_div
         self.diverged_total += n_div
         log["Metrics/diverged_total"] = self.diverged_total
+
+    # -- training aid ---------------------------------------------------------------------------
+
+    def _init_spine_assist(self) -> None:
+        cfg, m = self.cfg, self.sim.model
+        self.spine_assist = 0.0
+        """The spine joints' assisting spring now, N·m/rad (``EnvConfig.spine_assist_stiffness``)."""
+        spine = [j for j in self.joint_names if spec.joint_kind(j) == "spine"]
+        if cfg.spine_assist_stiffness <= 0 or not spine:
+            self._assist = None
+            return
+        if cfg.spine_assist_stiffness > 1e5 or cfg.spine_assist_iterations < 1:
+            raise ValueError("spine_assist_stiffness must be at most 1e5 with spine_assist_iterations >= 1")
+        b = self.sim.batch
+        self._assist = (
+            b.expand("jnt_stiffness"), b.expand("dof_damping"),
+            [m.joint(j).id for j in spine], [int(m.joint(j).dofadr[0]) for j in spine],
+        )  # fmt: skip
+        self.set_iteration(0)
+
+    def set_iteration(self, iteration: int) -> None:
+        """Tell the environment the training iteration (once per iteration): the spine assist's
+        spring follows it."""
+        if self._assist is None:
+            return
+        cfg = self.cfg
+        frac = iteration / cfg.spine_assist_iterations
+        k = cfg.spine_assist_stiffness * 0.01**frac if frac < 1 else 0.0
+        stiffness, damping, jnt, dof = self._assist
+        stiffness[:, jnt] = k
+        damping[:, dof] = self.sim.model.dof_damping[dof] + 0.02 * k
+        self.spine_assist = k
 
     # -- domain randomisation -------------------------------------------------------------------
 

@@ -358,6 +358,7 @@ def train(cfg: TaskConfig, run_dir: Path, resume: bool = False, show_progress: b
     remaining = cfg.iterations - start
     if remaining <= 0:
         return export(runner, run_dir / "exported", ckpt.name if resume else None)
+    env.set_iteration(start)
 
     bar = tqdm(
         total=cfg.iterations,
@@ -372,6 +373,9 @@ def train(cfg: TaskConfig, run_dir: Path, resume: bool = False, show_progress: b
 
     def log(**kw):
         extra = env.update_curriculum()
+        env.set_iteration(kw["it"] + 1)  # the next iteration's collection
+        if cfg.env.spine_assist_stiffness > 0:
+            extra["Train/spine_assist_stiffness"] = env.spine_assist
         with contextlib.redirect_stdout(io.StringIO()):  # our progress bar instead of rsl-rl's block
             original_log(**kw)
         if runner.logger.writer is not None:
