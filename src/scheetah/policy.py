@@ -104,18 +104,23 @@ class Policy:
     def _physics(self, desc_file: Path) -> dict:
         """The physics the policy was trained on, as ``EnvConfig`` fields: every evaluation runs it
         there. Policies exported before the armature was recorded ran on the spec's."""
-        d = self.desc
+        from scheetah.envs.config import EnvConfig, physics_problem
+
+        d, default = self.desc, EnvConfig()
         try:
-            out = {"physics_dt": float(d.get("physics_dt", 0.005)), "decimation": int(d.get("decimation", 4))}
-            out["armature"] = None if d.get("armature") is None else float(d["armature"])
+            dt, decimation = (
+                float(d.get("physics_dt", default.physics_dt)),
+                int(d.get("decimation", default.decimation)),
+            )
+            armature = None if d.get("armature") is None else float(d["armature"])
+            control = float(d.get("control_dt", dt * decimation))
         except (TypeError, ValueError):
             raise PolicyError(f"{desc_file}: physics_dt, decimation and armature must be numbers") from None
-        control = out["physics_dt"] * out["decimation"]
-        if not 0 < out["physics_dt"] <= 0.02 or abs(control - float(d.get("control_dt", control))) > 1e-9:
-            raise PolicyError(f"{desc_file}: physics_dt x decimation must be control_dt, physics_dt <= 0.02")
-        if out["armature"] is not None and not 0 <= out["armature"] <= 1:
-            raise PolicyError(f"{desc_file}: armature must be in [0, 1] kg m^2")
-        return out
+        if (bad := physics_problem(dt, armature)) is not None:
+            raise PolicyError(f"{desc_file}: {bad}")
+        if abs(dt * decimation - control) > 1e-9:
+            raise PolicyError(f"{desc_file}: physics_dt x decimation must be control_dt")
+        return {"physics_dt": dt, "decimation": decimation, "armature": armature}
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         return self.session.run(None, {"obs": np.asarray(obs, dtype=np.float32)})[0]

@@ -126,3 +126,12 @@ class EnvConfig:
     commands: CommandConfig = field(default_factory=CommandConfig)
     randomization: DomainRandConfig = field(default_factory=DomainRandConfig)
     rewards: dict = field(default_factory=default_rewards)
+
+
+def physics_problem(physics_dt: float, armature: float | None) -> str | None:
+    """What is wrong with a physics step and armature, if anything (one line)."""
+    if not 0 < physics_dt <= 0.02:
+        return f"physics_dt {physics_dt} must be in (0, 0.02] s"
+    if armature is not None and not 0 <= armature <= 1:
+        return f"armature {armature} must be in [0, 1] kg m^2"
+    return None

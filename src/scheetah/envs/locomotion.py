@@ -15,7 +15,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
-from scheetah.envs.config import EnvConfig
+from scheetah.envs.config import EnvConfig, physics_problem
 from scheetah.mdp import observations as obs
 from scheetah.mdp import terminations
 from scheetah.mdp.commands import Curriculum, ramp
@@ -41,8 +41,8 @@ class LocomotionEnv(VecEnv):
         spec.check_variant(cfg.robot)
         if cfg.num_envs < 1 or cfg.decimation < 1 or cfg.episode_length_s <= 0:
             raise ValueError("num_envs and decimation must be positive, episode_length_s > 0")
-        if not 0 < cfg.physics_dt <= 0.02 or (cfg.armature is not None and not 0 <= cfg.armature <= 1):
-            raise ValueError("physics_dt must be in (0, 0.02] s and armature in [0, 1] kg m^2")
+        if (bad := physics_problem(cfg.physics_dt, cfg.armature)) is not None:
+            raise ValueError(bad)
         if cfg.reset_mode not in ("stand", "fall"):
             raise ValueError(f"unknown reset_mode {cfg.reset_mode!r}: choose stand or fall")
         self.cfg = cfg
