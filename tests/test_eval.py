@@ -372,6 +372,21 @@ def test_centripetal_acceleration_of_a_circle_and_a_straight_line():
     assert centripetal_acceleration(v_world, 0.0 * wz)[0] == 0.0  # straight on
 
 
+def test_moving_turn_must_keep_its_forward_command():
+    """At a 1 m/s command with the default 20 % tolerance, 0.85 m/s and 1.15 m/s keep it, 0.60 m/s
+    (the session-11 rigid's fastest 'moving' turn) and 0.27 m/s do not; in place and with the test
+    switched off every trial passes."""
+    from scheetah.eval.turn import TurnConfig, tracks_forward
+
+    forward = np.array([0.85, 1.15, 0.60, 0.27])
+    assert tracks_forward(forward, 1.0, TurnConfig()).tolist() == [True, True, False, False]
+    assert tracks_forward(forward, 0.0, TurnConfig()).all()
+    assert tracks_forward(forward, 1.0, TurnConfig(forward_tolerance=-1.0)).all()
+    half = TurnConfig(forward_tolerance=0.5)
+    assert tracks_forward(forward, 2.0, half).tolist() == [False, True, False, False]
+    assert "must be a number" in TurnConfig(forward_tolerance=float("nan")).problem()
+
+
 def test_righting_writes_its_plot_traces_and_video(zero_policy, tmp_path):
     from scheetah.eval.report import AllConfig, run_all
 

@@ -200,3 +200,19 @@ def test_turn_task_narrow_yaw_kernel_is_steeper_near_the_target():
     s = state(command=torch.tensor([[2.0, 0, 2.0]]), ang_vel_b=torch.tensor([[0.0, 0, 1.6]]))
     assert float(fine.func(s, **fine.params)[0]) == pytest.approx(math.exp(-1.0), rel=1e-5)
     assert float(R.track_ang_vel_z_exp(s, std=1.6)[0]) == pytest.approx(math.exp(-1 / 16), rel=1e-5)
+
+
+def test_yaw_error_l1_keeps_its_slope_where_the_kernel_is_flat():
+    """An 8 rad/s command turned at 3.5 rad/s (the shipped turn-spine at 1 m/s): the wide kernel
+    (std 1.6) gives exp(-(4.5/1.6)²) = 0.00037 and turning 1 rad/s faster adds only 0.006 to it,
+    while the L1 penalty drops by exactly 1 per rad/s gained, in either direction of the error."""
+    from scheetah.tasks import make_task
+
+    term = make_task("turn", "spine").env.rewards["ang_vel_z_error_l1"]
+    assert term.weight == 0.0
+    cmd = torch.tensor([[1.0, 0, 8.0]] * 3)
+    s = state(command=cmd, ang_vel_b=torch.tensor([[0.0, 0, 3.5], [0.0, 0, 4.5], [0.0, 0, 9.0]]))
+    assert term.func(s).tolist() == pytest.approx([4.5, 3.5, 1.0])
+    wide = R.track_ang_vel_z_exp(s, std=1.6)
+    assert float(wide[0]) == pytest.approx(math.exp(-((4.5 / 1.6) ** 2)), rel=1e-5)
+    assert float(wide[1] - wide[0]) < 0.01

@@ -2,8 +2,9 @@
 
 The speed protocol with the yaw-rate command: from a stand the commands ramp (``accel``) to (v_x,
 0, ω_target) and hold ``hold_s``; targets rise by ``step`` until every trial falls or the yaw rate
-saturates (``sweep_over``). Held: no fall, upright, and the standard deviation over the last
-``window_s`` of the yaw rate's ``steady_s`` moving average under 15 % of its mean. A trial's
+saturates (``sweep_over``). Held: no fall, upright, the standard deviation over the last
+``window_s`` of the yaw rate's ``steady_s`` moving average under 15 % of its mean, and, moving,
+the forward speed within ``forward_tolerance`` of its command. A trial's
 maximum is its highest held yaw rate (each target is its own run from a stand, so a miss at a
 lower target does not stop it); the result is the median over trials, for v_x = 0 (``in_place``)
 and v_x = ``moving_vx`` (``moving``). Left turns (positive ω_z) unless ``direction`` is ``right``:
@@ -54,6 +55,13 @@ class TurnConfig:
     """Highest target tried, rad/s."""
     moving_vx: float = 1.0
     """Forward command of the moving case, m/s."""
+    forward_tolerance: float = 0.2
+    """The moving case holds a target only if the mean forward speed (base frame) over the window
+    is within this fraction of ``moving_vx``: the paper turns "while tracking v_x = 1 m/s". Without
+    it a policy that gives up its forward speed to turn faster scores an in-place turn as a moving
+    one (the rigid turn pair shipped in session 11 held 4.97 rad/s 'at 1 m/s' moving at 0.60 m/s,
+    and a session-13 pilot 6.66 at 0.27 m/s). Negative: no forward test (the protocol before
+    session 13)."""
     direction: str = "left"
     """Turn direction, left (positive yaw-rate commands, the default) or right (negative ones;
     yaw rates are then reported as positive numbers)."""
@@ -83,6 +91,8 @@ class TurnConfig:
 
     def problem(self) -> str | None:
         """What is wrong with these settings, if anything (for a one-line error)."""
+        if not np.isfinite(self.forward_tolerance):
+            return f"--forward-tolerance {self.forward_tolerance}: must be a number (negative: off)"
         if self.direction not in ("left", "right"):
             return f"--direction {self.direction!r}: choose left or right"
         return sweep_problem(self)
@@ -100,6 +110,14 @@ def centripetal_acceleration(v_world: np.ndarray, wz: np.ndarray) -> np.ndarray:
     return (np.linalg.norm(v_world[..., :2], axis=-1) * np.abs(wz)).mean(0)
 
 
+def tracks_forward(forward: np.ndarray, vx: float, cfg: TurnConfig) -> np.ndarray:
+    """Per trial, whether the window's mean forward speed kept the forward command (``vx`` > 0)
+    within ``cfg.forward_tolerance`` of it; always true in place and with the test off."""
+    if vx <= 0.0 or cfg.forward_tolerance < 0:
+        return np.ones(np.shape(forward), dtype=bool)
+    return np.abs(forward - vx) <= cfg.forward_tolerance * vx
+
+
 def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
     rows, last = [], None
     names = policy.joint_order
@@ -110,11 +128,12 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
         wz = sign * trace.wz
         n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
         mean, std = window_stats(wz[-n:], steady_steps(cfg, policy))
-        ok = held(mean, std, trace.fell, trace.upright[-n:].min(0))
+        forward = trace.vx[-n:].mean(0)
+        ok = held(mean, std, trace.fell, trace.upright[-n:].min(0)) & tracks_forward(forward, vx, cfg)
         lateral = centripetal_acceleration(trace.v_world[-n:], wz[-n:])
         rows.append({
             "target": target, "achieved": mean, "std": std, "held": ok, "fell": trace.fell,
-            "forward": trace.vx[-n:].mean(0), "lateral": lateral,
+            "forward": forward, "lateral": lateral,
         })  # fmt: skip
         bar(f"v_x {vx:.1f}, ω {target:.1f} rad/s: held by {int(ok.sum())} of {cfg.trials}")
         if ok.sum() * 2 >= cfg.trials:

@@ -33,6 +33,14 @@ def track_ang_vel_z_exp(s: State, std: float = 0.5) -> torch.Tensor:
     return torch.exp(-(s.command[:, 2] - s.ang_vel_b[:, 2]).square() / std**2)
 
 
+def ang_vel_z_error_l1(s: State) -> torch.Tensor:
+    """|ω*_z - ω_z|, rad/s: not a paper term (the paper has only the exponential kernel). A yaw
+    rate far short of its command earns nothing from an exp kernel (std 1.6: 2.8 rad/s short earns
+    5 % of it), so a policy there sees no gain in turning faster; this penalty pays the same for
+    every rad/s of yaw rate gained, however far from the command. Used with a negative weight."""
+    return (s.command[:, 2] - s.ang_vel_b[:, 2]).abs()
+
+
 def lin_vel_z_l2(s: State) -> torch.Tensor:
     """Vertical base velocity, squared."""
     return s.lin_vel_b[:, 2].square()

@@ -99,6 +99,9 @@ def turn(robot: str) -> TaskConfig:
     # a 0.4 rad/s shortfall costs 6 % of it, and the session-8 spine turned 1.57 rad/s at 2 m/s for
     # a 2 rad/s command while turning 1.77 when asked for 3.
     rewards["track_ang_vel_z_fine"] = R.RewardTerm(R.track_ang_vel_z_exp, 0.0, {"std": 0.4})
+    # A linear yaw-rate error penalty (off unless its weight is set): measured on the shipped
+    # turn-spine at 1 m/s, an 8 rad/s command is turned at 3.5 rad/s, where both kernels are flat.
+    rewards["ang_vel_z_error_l1"] = R.RewardTerm(R.ang_vel_z_error_l1, 0.0)
     # The run task's deviation penalty on the yaw spine (-2 per rad) outweighs the steering reward
     # that asks for yaw (+0.8, tanh-bounded): measured on the first spine turn run, -0.65/s against
     # +0.15/s, and its yaw curriculum never left 10 %. The rigid twin has no yaw spine, so this
