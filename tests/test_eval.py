@@ -356,6 +356,10 @@ def test_report_judges_each_target_of_the_spine_policies():
     ]
     line = "- spine at 1 m/s, the fastest held turn: forward 1.01 m/s, centripetal acceleration 3.03 m/s²"
     assert line in render(results, Path("."))
+    rule = "- At 1 m/s a target is held only with the mean forward speed within 20 % of the command"
+    assert rule not in render(results, Path("."))  # results without the setting: no claim
+    results["turn-spine"]["config"] = {"forward_tolerance": 0.2}
+    assert rule in render(results, Path("."))
 
 
 def test_centripetal_acceleration_of_a_circle_and_a_straight_line():

@@ -302,6 +302,16 @@ def render(results: dict, out: Path) -> str:
                     f"- {robot} at 1 m/s, the fastest held turn: forward {push[0]:.2f} m/s, centripetal "
                     f"acceleration {push[1]:.2f} m/s² (the paper's 6.6 rad/s at 1 m/s needs 6.6)."
                 )
+        tolerances = {
+            (r.get(f"turn-{robot}") or {}).get("config", {}).get("forward_tolerance")
+            for robot in ("spine", "rigid")
+        }
+        tolerances.discard(None)
+        if len(tolerances) == 1 and (tol := tolerances.pop()) >= 0:
+            lines.append(
+                f"- At 1 m/s a target is held only with the mean forward speed within {100 * tol:.0f} % "
+                'of the command (the paper turns "while tracking v_x = 1 m/s").'
+            )
         lines += [""] + _plots(out, "turn", r)
     if "figure8-spine" in r or "figure8-rigid" in r:
         lines += [
