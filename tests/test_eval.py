@@ -356,6 +356,13 @@ def test_report_judges_each_target_of_the_spine_policies():
     ]
     line = "- spine at 1 m/s, the fastest held turn: forward 1.01 m/s, centripetal acceleration 3.03 m/s²"
     assert line in render(results, Path("."))
+    # with 8 trials, a target 1 of 8 held is not the fastest held turn; 4 of 8 is
+    results["turn-spine"]["config"] = {"trials": 8}
+    results["turn-spine"]["moving_targets"][1]["held"] = 1
+    assert line in render(results, Path("."))
+    results["turn-spine"]["moving_targets"][1]["held"] = 4
+    assert "forward 0.70 m/s, centripetal acceleration 2.24 m/s²" in render(results, Path("."))
+    results["turn-spine"]["moving_targets"][1]["held"] = 0
     rule = "- At 1 m/s a target is held only with the mean forward speed within 20 % of the command"
     assert rule not in render(results, Path("."))  # results without the setting: no claim
     results["turn-spine"]["config"] = {"forward_tolerance": 0.2}

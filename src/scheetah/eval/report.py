@@ -220,8 +220,15 @@ def _busiest(x: dict | None) -> str:
 
 
 def _sideways(result: dict | None) -> tuple[float, float] | None:
-    """Forward speed and centripetal acceleration of the moving sweep's fastest held target."""
-    rows = [t for t in (result or {}).get("moving_targets", []) if t.get("held") and "centripetal_accel" in t]
+    """Forward speed and centripetal acceleration of the moving sweep's fastest target held by at
+    least half the trials (as the speed table's stride), or by any where the trial count is not
+    recorded."""
+    trials = ((result or {}).get("config") or {}).get("trials") or 1
+    rows = [
+        t
+        for t in (result or {}).get("moving_targets", [])
+        if t.get("held", 0) * 2 >= trials and t.get("held") and "centripetal_accel" in t
+    ]
     if not rows:
         return None
     best = max(rows, key=lambda t: t["achieved_mean"])
