@@ -33,7 +33,8 @@ def balance(policy_dir: str, vx: float, wz: float, window_s: float = 3.0, smooth
     model = build.load_model(policy.robot)
     data = mujoco.MjData(model)
     feet = [model.site(f"{p}_foot").id for p in FEET]
-    steps = range(len(trace.t) - int(round(window_s / dt)), len(trace.t))
+    n = int(round(window_s / dt))
+    steps = range(len(trace.t) - n, len(trace.t))
     substeps = len(trace.contact) // len(trace.t)
     com, foot_xy, contact = [], [], []
     for k in steps:
@@ -58,7 +59,6 @@ def balance(policy_dir: str, vx: float, wz: float, window_s: float = 3.0, smooth
         rows.append((speed, acc[i] @ inward, com[i, 2], min(offsets) if offsets else np.nan, len(offsets)))
     r = np.array(rows)
     outside = -float(np.nanmean(r[:, 3]))
-    n = int(round(window_s / dt))
     return {
         "yaw_rate": float(trace.wz[-n:, 0].mean()),
         "forward_speed": float(trace.vx[-n:, 0].mean()),

@@ -227,7 +227,7 @@ def _sideways(result: dict | None) -> tuple[float, float] | None:
     rows = [
         t
         for t in (result or {}).get("moving_targets", [])
-        if t.get("held", 0) * 2 >= trials and t.get("held") and "centripetal_accel" in t
+        if t.get("held", 0) * 2 >= trials and "centripetal_accel" in t
     ]
     if not rows:
         return None
