@@ -111,12 +111,15 @@ def test_overrides_reach_any_field():
     assert cfg.env.commands.lin_vel_x == (0.0, 4.0) and cfg.ppo.hidden_dims == (512, 256, 128)
     assert cfg.env.rewards["gallop_gait"].weight == 2.5
     assert cfg.env.rewards["feet_air_time"].params["threshold"] == 0.1 and cfg.env.randomization.push is False
+    # a keyword the term's function defaults, absent from its params until set
+    overrides.apply(cfg, "env.rewards.spine_undulation.params.alpha=0.03")
+    assert cfg.env.rewards["spine_undulation"].params == {"alpha": 0.03}
     overrides.apply(cfg, "env.armature=0")  # an optional number, unset by default
     assert cfg.env.armature == 0.0 and isinstance(cfg.env.armature, float)
     overrides.apply(cfg, "env.armature=none")
     assert cfg.env.armature is None
     for bad in ("env.nothing=1", "ppo.learning_rate=fast", "env.rewards.nope.weight=1", "noequals",
-                "env.armature=light"):  # fmt: skip
+                "env.armature=light", "env.rewards.spine_undulation.params.beta=1"):  # fmt: skip
         with pytest.raises(ValueError, match="--set"):
             overrides.apply(cfg, bad)
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import inspect
 
 from scheetah.mdp.rewards import RewardTerm
 
@@ -35,6 +36,7 @@ def apply(cfg, assignment: str) -> None:
     key, text = assignment.split("=", 1)
     parts = key.strip().split(".")
     obj = cfg
+    term = None  # the reward term whose params are being set: its function's keywords are valid
     for i, part in enumerate(parts[:-1]):
         if isinstance(obj, dict):
             if part not in obj:
@@ -45,15 +47,29 @@ def apply(cfg, assignment: str) -> None:
         elif dataclasses.is_dataclass(obj) or isinstance(obj, RewardTerm):
             if not hasattr(obj, part):
                 raise ValueError(f"--set {key}: no field {part!r} in {'.'.join(parts[:i]) or 'config'}")
+            term = obj if isinstance(obj, RewardTerm) and part == "params" else None
             obj = getattr(obj, part)
         else:
             raise ValueError(f"--set {key}: {'.'.join(parts[: i + 1])} has no fields")
     last = parts[-1]
     try:
         if isinstance(obj, dict):
-            if last not in obj:
+            if last not in obj and term is not None:
+                defaults = {
+                    k: v.default
+                    for k, v in inspect.signature(term.func).parameters.items()
+                    if v.default is not inspect.Parameter.empty
+                }
+                if last not in defaults:
+                    raise ValueError(
+                        f"--set {key}: {term.func.__name__} has no parameter {last!r} "
+                        f"({', '.join(defaults) or 'none'})"
+                    )
+                obj[last] = _parse(text, defaults[last])
+            elif last not in obj:
                 raise ValueError(f"--set {key}: no {last!r} ({', '.join(obj) or 'empty'})")
-            obj[last] = _parse(text, obj[last])
+            else:
+                obj[last] = _parse(text, obj[last])
         elif isinstance(obj, RewardTerm):
             if last != "weight":
                 raise ValueError(f"--set {key}: a reward term has 'weight' and 'params.<name>'")
