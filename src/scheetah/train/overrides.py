@@ -28,6 +28,12 @@ def _parse(text: str, like):
     return text
 
 
+def _keywords(func) -> dict:
+    """A reward function's keyword parameters and their defaults: the params a term may set."""
+    params = inspect.signature(func).parameters.values()
+    return {p.name: p.default for p in params if p.default is not inspect.Parameter.empty}
+
+
 def apply(cfg, assignment: str) -> None:
     """Set one field: ``env.commands.lin_vel_x=0,4``, ``ppo.learning_rate=5e-4``,
     ``env.rewards.gallop_gait.weight=2``, ``env.rewards.feet_air_time.params.threshold=0.1``."""
@@ -54,22 +60,10 @@ def apply(cfg, assignment: str) -> None:
     last = parts[-1]
     try:
         if isinstance(obj, dict):
-            if last not in obj and term is not None:
-                defaults = {
-                    k: v.default
-                    for k, v in inspect.signature(term.func).parameters.items()
-                    if v.default is not inspect.Parameter.empty
-                }
-                if last not in defaults:
-                    raise ValueError(
-                        f"--set {key}: {term.func.__name__} has no parameter {last!r} "
-                        f"({', '.join(defaults) or 'none'})"
-                    )
-                obj[last] = _parse(text, defaults[last])
-            elif last not in obj:
-                raise ValueError(f"--set {key}: no {last!r} ({', '.join(obj) or 'empty'})")
-            else:
-                obj[last] = _parse(text, obj[last])
+            known = obj if term is None else {**_keywords(term.func), **obj}
+            if last not in known:
+                raise ValueError(f"--set {key}: no {last!r} ({', '.join(known) or 'empty'})")
+            obj[last] = _parse(text, known[last])
         elif isinstance(obj, RewardTerm):
             if last != "weight":
                 raise ValueError(f"--set {key}: a reward term has 'weight' and 'params.<name>'")
