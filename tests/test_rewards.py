@@ -132,6 +132,17 @@ def test_undulation_amplitude_clamp_is_asymmetric_and_excess_penalised():
     assert undulation(0.3, -0.5, -0.2, 0.2) == pytest.approx(phase, rel=1e-5)
 
 
+def test_pitch_extension_is_penalised_in_any_phase_and_flexion_never():
+    q = torch.zeros(3, 15)
+    q[:, NAMES.index("pitch_spine")] = torch.tensor([0.27, 0.10, -0.50])
+    qd = torch.zeros(3, 15)
+    qd[0, NAMES.index("RL_thigh")] = qd[0, NAMES.index("RR_thigh")] = -0.2  # flexion phase, v_leg < 0
+    out = R.spine_pitch_extension(state(3, joint_pos=q, joint_vel=qd))
+    # 0.27 - 0.15 = 0.12 although eq. (6) is silent there (its penalty needs s > 0)
+    assert out.tolist() == pytest.approx([0.12, 0.0, 0.0], abs=1e-6)
+    assert undulation(0.27, -0.5, -0.2, 0.2) == pytest.approx(2 * math.tanh(1.0), rel=1e-5)
+
+
 def steering(theta: float, omega: float) -> float:
     q = torch.zeros(1, 15)
     q[0, NAMES.index("yaw_spine")] = theta

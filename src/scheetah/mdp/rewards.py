@@ -174,6 +174,16 @@ def spine_undulation(
     return r_phase * (1.0 + w_b * r_amp_clamped) - penalty
 
 
+def spine_pitch_extension(s: State, limit: float = 0.15) -> torch.Tensor:
+    """max(0, θ_pitch - limit): how far the pitch spine extends past ``limit`` in any phase (L1, so
+    that a brief overshoot costs as much per radian as a long one). Not in the paper, whose eq. (6)
+    penalises extension only while the legs' phase asks for extension (s > 0); measured on the
+    session-15 gallop-spine pilot at 6 m/s, every step past 0.24 rad fell in the flexion phase
+    (s < 0), where eq. (6) is silent, and those overshoots set the gallop's extension peak. Off
+    (weight 0) unless set; the paper's gallop spans about [-0.6, 0.3] rad."""
+    return (s.joint_pos[:, _joint(s, "pitch_spine")] - limit).clamp_min(0.0)
+
+
 def spine_steering(s: State, omega_threshold: float = 0.3, k: float = 3.5) -> torch.Tensor:
     """Paper eq. (7), the spine steering reward on the yaw joint: R = 0 if |ω*_z| < ω_th, else
     tanh(-θ_yaw / ω*_z · k). In this project's convention (as in the release's) a negative yaw
