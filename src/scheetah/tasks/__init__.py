@@ -1,7 +1,7 @@
 """The paper's tasks as configs: which reward terms with which weights, commands, resets.
 
 Each task exists for ``--robot spine`` and ``--robot rigid``, identical except the spine-only
-terms (undulation, steering), which the rigid twin has no joint for.
+terms (undulation, steering, pitch extension), which the rigid twin has no joint for.
 """
 
 from __future__ import annotations
