@@ -54,7 +54,7 @@ def run_rewards() -> dict[str, R.RewardTerm]:
         "track_ang_vel_z_exp": T(R.track_ang_vel_z_exp, 1.5, {"std": 0.8}),
         "gallop_gait": T(R.gallop_gait, 1.2),
         "spine_undulation": T(R.spine_undulation, 0.8),
-        "spine_pitch_extension": T(R.spine_pitch_extension, 0.0, {"limit": 0.15}),
+        "spine_pitch_extension": T(R.spine_pitch_extension, 0.0),
         "feet_air_time": T(R.feet_air_time, 1.2, {"threshold": 0.06}),
         "upright": T(R.upright, 2.0),
         "feet_contact_without_cmd": T(R.feet_contact_without_cmd, 0.1),
