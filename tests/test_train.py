@@ -319,6 +319,26 @@ def test_warm_start_copies_the_networks_not_the_optimizer(finished_run, tmp_path
     assert not (tmp_path / "runs2").exists()  # refused before anything was written
 
 
+def test_init_optimizer_carries_adams_state_and_learning_rate(finished_run, tmp_path):
+    """With init_optimizer=true the new run's optimizer is the source's (its adaptive learning rate
+    and Adam step count go on from there); without it Adam starts fresh at ppo.learning_rate."""
+    src = torch.load(newest_checkpoint(finished_run), weights_only=False)
+    src_steps = next(iter(src["optimizer_state_dict"]["state"].values()))["step"]
+    runs = {}
+    for name, extra in (("carried", ["--set", "init_optimizer=true"]), ("fresh", [])):
+        proc = scheetah("train", "turn", *TINY, "--iterations", "1", "--init-from", str(finished_run),
+                        "--log-dir", name, *extra, cwd=tmp_path)  # fmt: skip
+        assert proc.returncode == 0, proc.stderr[-1500:]
+        run = tmp_path / run_dir_of(proc.stdout)
+        runs[name] = torch.load(run / "model_0.pt", weights_only=False)["optimizer_state_dict"]
+    step = {k: next(iter(v["state"].values()))["step"] for k, v in runs.items()}
+    updates = step["fresh"]  # one iteration's optimizer steps
+    assert updates > 0 and step["carried"] == src_steps + updates
+    bad = scheetah("train", "turn", *TINY, "--iterations", "1", "--set", "init_optimizer=true",
+                   "--log-dir", "runs3", cwd=tmp_path)  # fmt: skip
+    assert bad.returncode == 2 and "--init-from" in bad.stderr.strip().splitlines()[-1]
+
+
 def test_milestones_count_steps_and_training_hours_to_each_curriculum_level(tmp_path):
     from torch.utils.tensorboard import SummaryWriter
 

@@ -119,6 +119,10 @@ def _cmd_train(args: argparse.Namespace) -> int:
             )
     if args.init_from and args.init_from_rigid:
         raise UserError("give one of --init-from and --init-from-rigid")
+    if cfg.init_optimizer and not args.resume and not args.init_from:
+        raise UserError("init_optimizer=true takes --init-from's optimizer: give --init-from")
+    if cfg.init_optimizer and args.init_from_rigid:
+        raise UserError("init_optimizer=true needs --init-from (same robot), not --init-from-rigid")
     if args.init_from_rigid:
         if cfg.env.robot != "spine":
             raise UserError("--init-from-rigid starts a --robot spine run; a rigid run takes --init-from")

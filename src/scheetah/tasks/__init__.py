@@ -32,6 +32,13 @@ class TaskConfig:
     """Checkpoint of the same robot whose networks (and observation normaliser) start this run: a
     warm start from an easier task. Empty: random initial networks. Optimizer, curriculum and
     iteration count start fresh."""
+    init_optimizer: bool = False
+    """With ``init_from`` (same robot, same networks): also take its optimizer's state, Adam's
+    moments and the adaptive learning rate, so that a fine-tune of the same task goes on from where
+    that run was instead of from a fresh Adam at ``ppo.learning_rate`` (1e-3, about 100 times the
+    rate the adaptive schedule holds late in a gallop run). Set with ``--set init_optimizer=true``.
+    Session 15: three ``--init-from`` runs from one 6.08 m/s gallop fell to about 4.5 m/s within 25
+    iterations while ``--resume`` of the same checkpoint kept 5.98."""
     init_from_rigid: bool = False
     """``init_from`` is a rigid-trunk checkpoint starting a spine run (``train.transplant``): the
     rigid networks' weights for every input and output the two robots share, zero weight on the

@@ -320,8 +320,9 @@ def warm_start(runner: Runner, path: Path, cfg: TaskConfig | None = None) -> Non
             raise TrainError(f"--init-from-rigid {path}: not a rigid checkpoint that fits ({exc})") from None
     else:
         path, loaded = load_init(path, env.cfg.robot)
+    optimizer = cfg is not None and cfg.init_optimizer and not cfg.init_from_rigid
     try:
-        runner.alg.load(loaded, {"actor": True, "critic": True}, True)
+        runner.alg.load(loaded, {"actor": True, "critic": True, "optimizer": optimizer}, True)
     except Exception as exc:  # noqa: BLE001
         raise TrainError(f"init_from {path} does not fit this run: {type(exc).__name__}") from None
 
