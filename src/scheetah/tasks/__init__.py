@@ -30,8 +30,8 @@ class TaskConfig:
     ppo: PPOConfig = field(default_factory=PPOConfig)
     init_from: str = ""
     """Checkpoint of the same robot whose networks (and observation normaliser) start this run: a
-    warm start from an easier task. Empty: random initial networks. Optimizer, curriculum and
-    iteration count start fresh."""
+    warm start from an easier task. Empty: random initial networks. Curriculum and iteration count
+    start fresh, the optimizer too unless ``init_optimizer``."""
     init_optimizer: bool = False
     """With ``init_from`` (same robot, same networks): also take its optimizer's state, Adam's
     moments and the adaptive learning rate, so that a fine-tune of the same task goes on from where
