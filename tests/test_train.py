@@ -339,29 +339,6 @@ def test_init_optimizer_carries_adams_state_and_learning_rate(finished_run, tmp_
     assert bad.returncode == 2 and "--init-from" in bad.stderr.strip().splitlines()[-1]
 
 
-def test_init_spine_std_floor_raises_only_the_spine_actions_noise(finished_run, tmp_path):
-    """init_spine_std_floor lifts the spine actions' exploration std of the warm start to the floor
-    and leaves the legs' as the source had them (one iteration of Adam moves a std by ~1e-3 per
-    update); it needs --init-from."""
-    from scheetah.robot import spec
-
-    src = torch.load(newest_checkpoint(finished_run), weights_only=False)
-    src_std = src["actor_state_dict"]["distribution.std_param"]
-    proc = scheetah("train", "turn", *TINY, "--iterations", "1", "--init-from", str(finished_run),
-                    "--set", "init_spine_std_floor=3.0", "--log-dir", "floor", cwd=tmp_path)  # fmt: skip
-    assert proc.returncode == 0, proc.stderr[-1500:]
-    run = tmp_path / run_dir_of(proc.stdout)
-    std = torch.load(run / "model_0.pt", weights_only=False)["actor_state_dict"]["distribution.std_param"]
-    spine = [i for i, j in enumerate(spec.joint_names("spine")) if j in spec.SPINE_JOINTS]
-    legs = [i for i in range(len(std)) if i not in spine]
-    assert len(spine) == 3 and float(src_std[spine].max()) < 1.5  # the source's are ~1.0
-    assert torch.allclose(std[spine], torch.full((3,), 3.0), atol=0.1)
-    assert torch.allclose(std[legs], src_std[legs], atol=0.1)
-    bad = scheetah("train", "turn", *TINY, "--iterations", "1", "--set", "init_spine_std_floor=0.5",
-                   "--log-dir", "floor2", cwd=tmp_path)  # fmt: skip
-    assert bad.returncode == 2 and "--init-from" in bad.stderr.strip().splitlines()[-1]
-
-
 def test_milestones_count_steps_and_training_hours_to_each_curriculum_level(tmp_path):
     from torch.utils.tensorboard import SummaryWriter
 

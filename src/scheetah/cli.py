@@ -123,10 +123,6 @@ def _cmd_train(args: argparse.Namespace) -> int:
         raise UserError("init_optimizer=true takes --init-from's optimizer: give --init-from")
     if cfg.init_optimizer and args.init_from_rigid:
         raise UserError("init_optimizer=true needs --init-from (same robot), not --init-from-rigid")
-    if not 0 <= cfg.init_spine_std_floor < 10:
-        raise UserError(f"init_spine_std_floor={cfg.init_spine_std_floor}: a noise std in [0, 10)")
-    if cfg.init_spine_std_floor and not args.resume and not args.init_from:
-        raise UserError("init_spine_std_floor raises --init-from's noise std: give --init-from")
     if args.init_from_rigid:
         if cfg.env.robot != "spine":
             raise UserError("--init-from-rigid starts a --robot spine run; a rigid run takes --init-from")

@@ -45,13 +45,6 @@ class TaskConfig:
     spine joints' inputs and zero spine outputs (the spine held straight by its PD loop)."""
     init_spine_std: float = 0.3
     """With ``init_from_rigid``: the spine actions' starting exploration noise std."""
-    init_spine_std_floor: float = 0.0
-    """With ``init_from``: raise each spine action's exploration noise std to at least this (0: as
-    the checkpoint has it; a rigid run has no spine actions, so it is the same run either way). Why:
-    PPO's KL-bounded step moves an action's mean by about its std per few iterations, and after
-    400 turn iterations the yaw spine's std was 0.018 (0.07-0.28 for the legs): a fine-tune asked
-    to bend the spine (session 17, spine steering weight 2.0) moved the yaw by 0.00 rad in 58
-    iterations. Set with ``--set init_spine_std_floor=0.5``."""
     random_episode_start: bool = True
     """Start each robot's first episode at a random point of its length (rsl-rl's
     ``init_at_random_ep_len``, which Isaac Lab's training script sets), so that episodes end spread

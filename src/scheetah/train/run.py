@@ -306,19 +306,6 @@ def load_init(path: Path, robot: str, flag: str = "--init-from") -> tuple[Path, 
     return path, loaded
 
 
-def raise_spine_std(loaded: dict, joint_names: list[str] | tuple[str, ...], floor: float) -> dict:
-    """``loaded`` with each spine action's noise std at least ``floor`` (the rest as it was)."""
-    from scheetah.robot import spec
-
-    sd = dict(loaded["actor_state_dict"])
-    std = sd["distribution.std_param"].clone()
-    for i, name in enumerate(joint_names):
-        if name in spec.SPINE_JOINTS:
-            std[i] = max(float(std[i]), floor)
-    sd["distribution.std_param"] = std
-    return {**loaded, "actor_state_dict": sd}
-
-
 def warm_start(runner: Runner, path: Path, cfg: TaskConfig | None = None) -> None:
     """Start ``runner``'s networks from another run's checkpoint of the same robot (``init_from``),
     or of the rigid twin for a spine run (``init_from_rigid``)."""
@@ -333,8 +320,6 @@ def warm_start(runner: Runner, path: Path, cfg: TaskConfig | None = None) -> Non
             raise TrainError(f"--init-from-rigid {path}: not a rigid checkpoint that fits ({exc})") from None
     else:
         path, loaded = load_init(path, env.cfg.robot)
-        if cfg is not None and cfg.init_spine_std_floor > 0:
-            loaded = raise_spine_std(loaded, env.joint_names, cfg.init_spine_std_floor)
     optimizer = cfg is not None and cfg.init_optimizer and not cfg.init_from_rigid
     try:
         runner.alg.load(loaded, {"actor": True, "critic": True, "optimizer": optimizer}, True)
