@@ -243,6 +243,41 @@ def test_turn_on_the_zero_policy_turns_nothing(zero_policy, tmp_path):
     assert first["target"] == 1.0 and first["held"] == 0 and abs(first["achieved_mean"]) < 0.3
     moving = result["moving_targets"][0]  # nor does it move forward at 1 m/s or push sideways
     assert abs(moving["forward_speed"]) < 0.3 and moving["centripetal_accel"] < 0.1
+    assert first["com_speed"] < 0.1 and moving["com_speed"] < 0.1  # its centre of mass stays too
+
+
+def test_centre_of_mass_moves_with_the_base_and_beside_it_when_the_spine_bends():
+    import mujoco
+
+    from scheetah.eval.rollout import com_xy
+    from scheetah.robot import build
+
+    model = build.load_model("spine")
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    home = data.qpos.copy()
+    yaw = model.joint("yaw_spine").qposadr[0]
+    bent = np.stack([home, home, home, home])
+    bent[1, :2] += (1.0, 2.0)  # the whole robot carried 1 m forward and 2 m to the left
+    bent[2, yaw], bent[3, yaw] = -1.0, 1.0
+    com = com_xy(model, data, bent) - bent[:, :2]
+    assert com[1] == pytest.approx(com[0], abs=1e-9)  # the same offset, wherever the robot stands
+    assert com[0, 0] < -0.05 and abs(com[0, 1]) < 1e-3  # straight: behind the front trunk, centred
+    # bent into a left turn (yaw -1 rad), the rear trunk swings out and the centre of mass moves
+    # 0.1-0.2 m to the base's left: a pivot about it carries the base forward at that radius times ω
+    assert 0.1 < com[2, 1] < 0.2 and com[3, 1] == pytest.approx(-com[2, 1], abs=1e-3)
+
+
+def test_com_speed_of_a_circle_and_of_standing_still():
+    from scheetah.eval.turn import com_speed
+
+    # around a 0.5 m circle at 2 rad/s: 1 m/s; the second robot stands
+    t = np.arange(0.0, 3.0, 0.02)
+    circle = 0.5 * np.stack([np.cos(2 * t), np.sin(2 * t)], axis=1)
+    com = np.stack([circle, np.zeros_like(circle)], axis=1)
+    speed = com_speed(com, 0.02)
+    assert speed[0] == pytest.approx(1.0, rel=1e-3) and speed[1] == 0.0
+    assert com_speed(None, 0.02) is None  # PyBullet records no centre of mass
 
 
 def test_figure8_path_and_a_five_centimetre_offset():
@@ -367,6 +402,13 @@ def test_report_judges_each_target_of_the_spine_policies():
     assert rule not in render(results, Path("."))  # results without the setting: no claim
     results["turn-spine"]["config"] = {"forward_tolerance": 0.2}
     assert rule in render(results, Path("."))
+    # the centre of mass's speed beside the base's, where the results have it
+    assert "centre of mass's speed" not in render(results, Path("."))
+    results["turn-spine"]["in_place_targets"] = [
+        {"target": 7.0, "achieved_mean": 7.1, "held": 4, "forward_speed": 0.67, "com_speed": 0.11},
+    ]
+    com = "- spine, the centre of mass's speed in the fastest held turn: in place 0.11 m/s (base forward 0.67"
+    assert com in render(results, Path("."))
 
 
 def test_centripetal_acceleration_of_a_circle_and_a_straight_line():

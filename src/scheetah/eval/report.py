@@ -219,20 +219,35 @@ def _busiest(x: dict | None) -> str:
     )
 
 
-def _sideways(result: dict | None) -> tuple[float, float] | None:
-    """Forward speed and centripetal acceleration of the moving sweep's fastest target held by at
-    least half the trials (as the speed table's stride), or by any where the trial count is not
-    recorded."""
+def _fastest_held(result: dict | None, case: str = "moving") -> dict | None:
+    """The ``case`` sweep's (moving or in_place) fastest target held by at least half the trials (as
+    the speed table's stride), or by any where the trial count is not recorded."""
     trials = ((result or {}).get("config") or {}).get("trials") or 1
-    rows = [
-        t
-        for t in (result or {}).get("moving_targets", [])
-        if t.get("held", 0) * 2 >= trials and "centripetal_accel" in t
-    ]
-    if not rows:
+    rows = [t for t in (result or {}).get(f"{case}_targets", []) if t.get("held", 0) * 2 >= trials]
+    return max(rows, key=lambda t: t["achieved_mean"]) if rows else None
+
+
+def _sideways(result: dict | None) -> tuple[float, float] | None:
+    """Forward speed and centripetal acceleration of the moving sweep's fastest held target."""
+    best = _fastest_held(result, "moving")
+    if not best or "centripetal_accel" not in best:
         return None
-    best = max(rows, key=lambda t: t["achieved_mean"])
     return best["forward_speed"], best["centripetal_accel"]
+
+
+def _com_line(robot: str, result: dict | None) -> str | None:
+    """Where the centre of mass went in each sweep's fastest held turn (results from session 18 on)."""
+    parts = []
+    for case, name in (("in_place", "in place"), ("moving", "at 1 m/s")):
+        best = _fastest_held(result, case)
+        if best and best.get("com_speed") is not None:
+            parts.append(
+                f"{name} {best['com_speed']:.2f} m/s (base forward {best['forward_speed']:.2f}, "
+                f"{best['achieved_mean']:.2f} rad/s)"
+            )
+    if not parts:
+        return None
+    return f"- {robot}, the centre of mass's speed in the fastest held turn: " + "; ".join(parts) + "."
 
 
 def _num(v, fmt="{:.2f}") -> str:
@@ -309,6 +324,9 @@ def render(results: dict, out: Path) -> str:
                     f"- {robot} at 1 m/s, the fastest held turn: forward {push[0]:.2f} m/s, centripetal "
                     f"acceleration {push[1]:.2f} m/s² (the paper's 6.6 rad/s at 1 m/s needs 6.6)."
                 )
+            com = _com_line(robot, r.get(f"turn-{robot}"))
+            if com:
+                lines.append(com)
         tolerances = {
             (r.get(f"turn-{robot}") or {}).get("config", {}).get("forward_tolerance")
             for robot in ("spine", "rigid")

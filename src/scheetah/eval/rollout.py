@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 import torch
 
@@ -45,6 +46,22 @@ class Trace:
     """(T, N, A) joint velocities at the end of each control step, rad/s (MuJoCo engine)."""
     joint_torque: np.ndarray | None = None
     """(T, N, A) motor torques at the end of each control step, N·m (MuJoCo engine)."""
+    com: np.ndarray | None = None
+    """(T, N, 2) the whole robot's centre of mass, world x and y, m (MuJoCo engine). With the yaw
+    spine bent the base (the front trunk) is up to 0.14 m beside it, so a pivot about a still centre
+    of mass moves the base forward: session 17 measured 0.7 m/s "in place" at 7.4 rad/s."""
+
+
+def com_xy(model: mujoco.MjModel, data: mujoco.MjData, qpos: np.ndarray) -> np.ndarray:
+    """``(N, 2)`` world x, y of the whole robot's centre of mass for each row of ``(N, nq)`` states,
+    from the bodies' mass-weighted centres (forward kinematics only; ``data`` is scratch)."""
+    mass = model.body_mass
+    out = np.empty((len(qpos), 2))
+    for i, q in enumerate(qpos):
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        out[i] = mass @ data.xipos[:, :2] / mass.sum()
+    return out
 
 
 def floor(friction: float = spec.FRICTION) -> DomainRandConfig:
@@ -84,9 +101,10 @@ def run(policy: Policy, env: LocomotionEnv, seconds: float, tick=None) -> Trace:
     """``seconds`` of the policy in ``env``; ``tick(dt)`` after every control step (a progress bar)."""
     steps = int(round(seconds / env.dt))
     obs = env.get_observations()
-    keys = "vx wz v_world upright command joint_pos joint_vel joint_torque contact qpos".split()
+    keys = "vx wz v_world upright command joint_pos joint_vel joint_torque contact qpos com".split()
     rows: dict[str, list] = {k: [] for k in keys}
     fell = np.zeros(env.num_envs, dtype=bool)
+    scratch = mujoco.MjData(env.sim.model)
     for _ in range(steps):
         actions = torch.from_numpy(policy(obs["policy"].numpy()))
         obs, _, done, extras = env.step(actions)
@@ -102,6 +120,7 @@ def run(policy: Policy, env: LocomotionEnv, seconds: float, tick=None) -> Trace:
         rows["joint_torque"].append(s.joint_torque.numpy().copy())
         rows["contact"].append(np.swapaxes(env._last_rec[:, :, env.sim.foot_found] > 0, 0, 1))
         rows["qpos"].append(np.array(env.sim.qpos[0]))
+        rows["com"].append(com_xy(env.sim.model, scratch, env.sim.qpos))
         if tick:
             tick(env.dt)
     arrays = {k: np.stack(v) for k, v in rows.items()}

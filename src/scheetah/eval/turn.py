@@ -110,6 +110,14 @@ def centripetal_acceleration(v_world: np.ndarray, wz: np.ndarray) -> np.ndarray:
     return (np.linalg.norm(v_world[..., :2], axis=-1) * np.abs(wz)).mean(0)
 
 
+def com_speed(com: np.ndarray | None, dt: float) -> np.ndarray | None:
+    """Per trial, the mean horizontal speed of the centre of mass over ``(T, N, 2)`` positions
+    ``dt`` apart, m/s; None without positions (PyBullet engine)."""
+    if com is None or len(com) < 2:
+        return None
+    return (np.linalg.norm(np.diff(com, axis=0), axis=-1) / dt).mean(0)
+
+
 def tracks_forward(forward: np.ndarray, vx: float, cfg: TurnConfig) -> np.ndarray:
     """Per trial, whether the window's mean forward speed kept the forward command (``vx`` > 0)
     within ``cfg.forward_tolerance`` of it; always true in place and with the test off."""
@@ -131,9 +139,10 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
         forward = trace.vx[-n:].mean(0)
         ok = held(mean, std, trace.fell, trace.upright[-n:].min(0)) & tracks_forward(forward, vx, cfg)
         lateral = centripetal_acceleration(trace.v_world[-n:], wz[-n:])
+        com = com_speed(None if trace.com is None else trace.com[-n:], float(policy.desc["control_dt"]))
         rows.append({
             "target": target, "achieved": mean, "std": std, "held": ok, "fell": trace.fell,
-            "forward": forward, "lateral": lateral,
+            "forward": forward, "lateral": lateral, "com": com,
         })  # fmt: skip
         bar(f"v_x {vx:.1f}, ω {target:.1f} rad/s: held by {int(ok.sum())} of {cfg.trials}")
         if ok.sum() * 2 >= cfg.trials:
@@ -181,6 +190,9 @@ def evaluate(cfg: TurnConfig, progress=None) -> dict:
                 # whether the turn kept its forward command, and the sideways push it took
                 "forward_speed": float(r["forward"].mean()),
                 "centripetal_accel": float(r["lateral"].mean()),
+                # the whole robot's speed: the base's forward speed is the front trunk's, which a
+                # bent spine moves around a still centre of mass
+                "com_speed": None if r["com"] is None else float(r["com"].mean()),
             }
             for r in c["targets"]
         ]
