@@ -573,16 +573,16 @@ def test_motor_limit_agrees_with_the_model():
 def test_turn_right_commands_negative_yaw_rates(zero_policy, tmp_path, monkeypatch):
     """``--direction right`` sweeps the same targets with negative yaw-rate commands; a bad
     direction is a one-line problem."""
-    from scheetah.eval import turn
+    from scheetah.eval import speed, turn
 
     asked = []
-    real = turn.rollout
+    real = speed.rollout_many
 
-    def spy(policy, cfg, seconds, vx, wz, *rest):
-        asked.append(wz)
-        return real(policy, cfg, seconds, vx, wz, *rest)
+    def spy(policy, cfg, commands, *rest):
+        asked.extend(wz for _, wz in commands)
+        return real(policy, cfg, commands, *rest)
 
-    monkeypatch.setattr(turn, "rollout", spy)
+    monkeypatch.setattr(speed, "rollout_many", spy)
     cfg = turn.TurnConfig(
         policy=str(zero_policy), trials=2, hold_s=1.0, window_s=0.5, direction="right", out=str(tmp_path)
     )
@@ -612,3 +612,23 @@ def test_the_eval_floor_friction_is_the_one_asked_for(zero_policy):
     assert shoved(0.2) == pytest.approx(1.0 - 0.2 * 9.81 * 0.2, abs=0.05)
     assert shoved(1.0) < 0.5
     assert "friction coefficient" in TurnConfig(friction=0.0).problem()
+
+
+def test_a_batch_of_commands_runs_as_each_command_alone():
+    """``run_many`` puts several commands' trials side by side (the sweeps' speed-up): each robot's
+    motion, command and falls must be exactly those of a run of that command alone."""
+    from scheetah.eval.rollout import eval_env, run, run_many
+    from scheetah.policy import Policy
+
+    policy = Policy(Path("policies/turn-spine"))
+    commands, seconds = [(0.0, 3.0), (1.0, 5.0)], [0.6, 1.0]
+    parts = run_many(policy, commands, seconds, 2, 2.0, observation_noise=False)
+    for (vx, wz), s, part in zip(commands, seconds, parts, strict=True):
+        alone = run(policy, eval_env(policy, 2, s, vx, 0.0, wz, 2.0, observation_noise=False), s)
+        assert part.t.shape == alone.t.shape == (round(s / 0.02),)
+        np.testing.assert_array_equal(part.command, alone.command)  # its own target, ramped from 0
+        np.testing.assert_array_equal(part.joint_pos, alone.joint_pos)
+        np.testing.assert_array_equal(part.qpos, alone.qpos)  # the rendered robot is its first trial
+        np.testing.assert_array_equal(part.contact, alone.contact)
+        np.testing.assert_array_equal(part.fell, alone.fell)
+    assert parts[1].command[-1, 0, 2] == pytest.approx(2.0)  # 1 s of the 2 rad/s² ramp towards 5

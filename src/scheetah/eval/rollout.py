@@ -46,10 +46,28 @@ class Trace:
     """(T, N, A) joint velocities at the end of each control step, rad/s (MuJoCo engine)."""
     joint_torque: np.ndarray | None = None
     """(T, N, A) motor torques at the end of each control step, N·m (MuJoCo engine)."""
+    done: np.ndarray | None = None
+    """(T, N) the robot fell in this control step (and was reset)."""
+    qpos_all: np.ndarray | None = None
+    """(T, N, nq) every robot's MuJoCo state (kept by ``run_many``, which renders any of them)."""
     com: np.ndarray | None = None
     """(T, N, 2) the whole robot's centre of mass, world x and y, m (MuJoCo engine). With the yaw
     spine bent the base (the front trunk) is up to 0.14 m beside it, so a pivot about a still centre
     of mass moves the base forward: session 17 measured 0.7 m/s "in place" at 7.4 rad/s."""
+
+    def part(self, robots: slice, steps: int) -> Trace:
+        """The first ``steps`` control steps of the robots ``robots``, as if they had run alone for
+        that long: what ``run_many`` gives each command of a batch."""
+        sub = self.contact.shape[0] // len(self.t)
+        cut = lambda a: None if a is None else a[:steps, robots]  # noqa: E731
+        done = self.done[:steps, robots]
+        return Trace(
+            t=self.t[:steps], vx=cut(self.vx), wz=cut(self.wz), v_world=cut(self.v_world),
+            upright=cut(self.upright), command=cut(self.command), joint_pos=cut(self.joint_pos),
+            contact=self.contact[: steps * sub, robots], physics_dt=self.physics_dt, fell=done.any(0),
+            qpos=self.qpos_all[:steps, robots.start or 0], joint_vel=cut(self.joint_vel),
+            joint_torque=cut(self.joint_torque), done=done, com=cut(self.com),
+        )  # fmt: skip
 
 
 def com_xy(model: mujoco.MjModel, data: mujoco.MjData, qpos: np.ndarray) -> np.ndarray:
@@ -97,18 +115,23 @@ def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, 
     return LocomotionEnv(cfg)
 
 
-def run(policy: Policy, env: LocomotionEnv, seconds: float, tick=None) -> Trace:
-    """``seconds`` of the policy in ``env``; ``tick(dt)`` after every control step (a progress bar)."""
+def run(policy: Policy, env: LocomotionEnv, seconds: float, tick=None, every_state: bool = False) -> Trace:
+    """``seconds`` of the policy in ``env``; ``tick(dt)`` after every control step (a progress bar).
+    ``every_state`` keeps every robot's state (``qpos_all``), not only the first one's."""
     steps = int(round(seconds / env.dt))
     obs = env.get_observations()
-    keys = "vx wz v_world upright command joint_pos joint_vel joint_torque contact qpos com".split()
+    keys = "vx wz v_world upright command joint_pos joint_vel joint_torque contact qpos com done".split()
+    if every_state:
+        keys.append("qpos_all")
     rows: dict[str, list] = {k: [] for k in keys}
     fell = np.zeros(env.num_envs, dtype=bool)
     scratch = mujoco.MjData(env.sim.model)
     for _ in range(steps):
         actions = torch.from_numpy(policy(obs["policy"].numpy()))
         obs, _, done, extras = env.step(actions)
-        fell |= (done & ~extras["time_outs"]).numpy()
+        fallen = (done & ~extras["time_outs"]).numpy()
+        fell |= fallen
+        rows["done"].append(fallen)
         s = env.state
         rows["vx"].append(s.lin_vel_b[:, 0].numpy().copy())
         rows["wz"].append(s.ang_vel_b[:, 2].numpy().copy())
@@ -121,11 +144,58 @@ def run(policy: Policy, env: LocomotionEnv, seconds: float, tick=None) -> Trace:
         rows["contact"].append(np.swapaxes(env._last_rec[:, :, env.sim.foot_found] > 0, 0, 1))
         rows["qpos"].append(np.array(env.sim.qpos[0]))
         rows["com"].append(com_xy(env.sim.model, scratch, env.sim.qpos))
+        if every_state:
+            rows["qpos_all"].append(np.array(env.sim.qpos))
         if tick:
             tick(env.dt)
     arrays = {k: np.stack(v) for k, v in rows.items()}
     arrays["contact"] = np.concatenate(rows["contact"], axis=0)
     return Trace(t=np.arange(1, steps + 1) * env.dt, fell=fell, physics_dt=env.physics_dt, **arrays)
+
+
+def run_many(
+    policy: Policy,
+    commands: list[tuple[float, float]],
+    seconds: list[float],
+    trials: int,
+    accel: float,
+    seed: int = 0,
+    friction: float = spec.FRICTION,
+    tick=None,
+    observation_noise: bool = True,
+) -> list[Trace]:
+    """``trials`` robots per (v_x, ω_z) command, every command's robots side by side in one batch,
+    each command run for its own ``seconds``: the same as one ``run`` per command (each robot is
+    alone on its floor), at a third of the cost per robot (measured: 34 against 99 ms per simulated
+    robot-second at 64 and 8 robots), since the per-step work in Python and the policy is shared.
+    ``tick(dt)`` advances by the simulated time of the commands still running."""
+    k = len(commands)
+    longest = max(seconds)
+    env = eval_env(
+        policy,
+        k * trials,
+        longest,
+        0.0,
+        0.0,
+        0.0,
+        accel,
+        seed,
+        friction=friction,
+        observation_noise=observation_noise,
+    )
+    # every robot gets its own command's target; the ramp starts from zero as in eval_env
+    target = torch.tensor([[vx, 0.0, wz] for vx, wz in commands], dtype=env.command_target.dtype)
+    env.command_target[:] = target.repeat_interleave(trials, dim=0)
+    steps = [int(round(s / env.dt)) for s in seconds]
+    done = [0]
+
+    def advance(dt: float) -> None:
+        done[0] += 1
+        if tick:
+            tick(dt * sum(done[0] <= n for n in steps))
+
+    trace = run(policy, env, longest, advance, every_state=True)
+    return [trace.part(slice(i * trials, (i + 1) * trials), steps[i]) for i in range(k)]
 
 
 def to_jsonable(obj):

@@ -24,7 +24,7 @@ import numpy as np
 from scheetah.eval import motors
 from scheetah.eval.gait import analyse, diagram
 from scheetah.eval.progress import start
-from scheetah.eval.rollout import Trace, eval_env, friction_problem, run
+from scheetah.eval.rollout import Trace, eval_env, friction_problem, run, run_many
 from scheetah.policy import Policy, resolve
 from scheetah.robot import spec
 
@@ -61,6 +61,11 @@ class SpeedConfig:
     as unsteady; 0 compares the raw control-step samples."""
     seed: int = 0
     """Seed of the observation noise."""
+    batch: int = 4
+    """Targets run side by side in one batch (MuJoCo engine): each robot is still alone on its floor
+    and each target its own run from a stand, but a batch of 32 robots costs a third per robot of
+    8 (the per-step Python and policy work is shared); a sweep that ends mid-batch has simulated
+    the batch's remaining targets for nothing."""
     friction: float = spec.FRICTION
     """Foot-floor friction coefficient of the floor (MuJoCo engine; the model's is 1.0, training
     randomises 0.3-1.0 unless a policy's config says otherwise): how a policy copes with a
@@ -83,8 +88,8 @@ def sweep_problem(cfg) -> str | None:
         return bad
     if cfg.engine == "bullet" and cfg.friction != spec.FRICTION:
         return "--friction: the bullet engine runs on the URDF's own floor; use --engine mujoco"
-    if cfg.trials < 1 or cfg.step <= 0 or cfg.accel <= 0 or cfg.hold_s <= 0:
-        return "--trials, --step, --accel and --hold-s must be positive"
+    if cfg.trials < 1 or cfg.step <= 0 or cfg.accel <= 0 or cfg.hold_s <= 0 or cfg.batch < 1:
+        return "--trials, --step, --accel, --hold-s and --batch must be positive"
     if not 0 < cfg.window_s <= cfg.hold_s:
         return "--window-s must be positive and at most --hold-s"
     if not 0 <= cfg.steady_s < cfg.window_s:
@@ -152,15 +157,34 @@ def rollout(policy: Policy, cfg, seconds: float, vx: float, wz: float, tick=None
     return run(policy, env, seconds, tick)
 
 
+def rollout_many(
+    policy: Policy, cfg, commands: list[tuple[float, float]], seconds: list[float], tick=None
+) -> list[Trace]:
+    """One trace per (v_x, ω_z) command, each ``cfg.trials`` robots for its own ``seconds``: side by
+    side in one batch (MuJoCo), or one after another (PyBullet)."""
+    if cfg.engine == "mujoco":
+        return run_many(policy, commands, seconds, cfg.trials, cfg.accel, cfg.seed, cfg.friction, tick)
+    return [rollout(policy, cfg, s, vx, wz, tick) for (vx, wz), s in zip(commands, seconds, strict=True)]
+
+
+def sweep_traces(policy: Policy, cfg, command, seconds, tick=None):
+    """(target, trace) for the sweep's targets in order, ``cfg.batch`` targets per batch: target t
+    runs under ``command(t)`` = (v_x, ω_z) for ``seconds(t)``. A sweep stops reading when it is
+    over; the rest of its last batch was simulated for nothing."""
+    every = targets(cfg)
+    for i in range(0, len(every), cfg.batch):
+        batch = every[i : i + cfg.batch]
+        traces = rollout_many(policy, cfg, [command(t) for t in batch], [seconds(t) for t in batch], tick)
+        yield from zip(batch, traces, strict=True)
+
+
 def targets(cfg) -> list[float]:
     """Every target a sweep may try (it stops early: see ``sweep_over``)."""
     n = int(np.floor((cfg.max_target - cfg.start) / cfg.step + 1e-9)) + 1
     return [cfg.start + i * cfg.step for i in range(max(n, 0))]
 
 
-def _target_run(policy: Policy, cfg: SpeedConfig, target: float, tick=None) -> tuple[Trace, dict]:
-    seconds = target / cfg.accel + cfg.hold_s
-    trace = rollout(policy, cfg, seconds, target, 0.0, tick)
+def _target_row(policy: Policy, cfg: SpeedConfig, target: float, trace: Trace) -> dict:
     n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
     v = trace.v_world[-n:, :, 0]  # robots start facing +x
     mean, std = window_stats(v, steady_steps(cfg, policy))
@@ -170,7 +194,7 @@ def _target_run(policy: Policy, cfg: SpeedConfig, target: float, tick=None) -> t
     substeps = len(trace.contact) // len(trace.t)
     g = analyse(trace.contact[-n * substeps :, who], trace.physics_dt)
     gait = {"gait": g["gait"], "stride_hz": g.get("stride_hz")}
-    return trace, {"target": target, "achieved": mean, "std": std, "held": ok, "window_steps": n, **gait}
+    return {"target": target, "achieved": mean, "std": std, "held": ok, "window_steps": n, **gait}
 
 
 def evaluate(cfg: SpeedConfig, progress=None) -> dict:
@@ -178,8 +202,9 @@ def evaluate(cfg: SpeedConfig, progress=None) -> dict:
     names = policy.joint_order
     rows, traces = [], []
     bar = start(progress, f"speed {policy.robot}", sum(t / cfg.accel + cfg.hold_s for t in targets(cfg)))
-    for target in targets(cfg):
-        trace, row = _target_run(policy, cfg, target, bar.tick)
+    command, seconds = (lambda t: (t, 0.0)), (lambda t: t / cfg.accel + cfg.hold_s)
+    for target, trace in sweep_traces(policy, cfg, command, seconds, bar.tick):
+        row = _target_row(policy, cfg, target, trace)
         rows.append(row)
         traces.append(trace)
         bar(f"target {target:.1f} m/s: held by {int(row['held'].sum())} of {cfg.trials}")

@@ -23,10 +23,10 @@ from scheetah.eval.progress import Progress, start
 from scheetah.eval.speed import (
     SPINE,
     held,
-    rollout,
     steady_steps,
     sweep_over,
     sweep_problem,
+    sweep_traces,
     targets,
     top_speeds,
     window_stats,
@@ -78,6 +78,9 @@ class TurnConfig:
     shipped until session 7); 0 compares the raw control-step samples."""
     seed: int = 0
     """Seed of the observation noise."""
+    batch: int = 4
+    """Targets run side by side in one batch (MuJoCo engine), as in ``eval speed``: each target is
+    still its own run from a stand."""
     friction: float = spec.FRICTION
     """Foot-floor friction coefficient of the floor (MuJoCo engine; the model's is 1.0, training
     randomises 0.3-1.0 unless a policy's config says otherwise): how a policy copes with a
@@ -130,9 +133,8 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
     rows, last = [], None
     names = policy.joint_order
     sign = -1.0 if cfg.direction == "right" else 1.0
-    for target in targets(cfg):
-        seconds = _seconds(cfg, vx, target)
-        trace = rollout(policy, cfg, seconds, vx, sign * target, bar.tick)
+    command, seconds = (lambda t: (vx, sign * t)), (lambda t: _seconds(cfg, vx, t))
+    for target, trace in sweep_traces(policy, cfg, command, seconds, bar.tick):
         wz = sign * trace.wz
         n = int(round(cfg.window_s / float(policy.desc["control_dt"])))
         mean, std = window_stats(wz[-n:], steady_steps(cfg, policy))
