@@ -176,30 +176,39 @@ def pursuit_gain(cfg: Figure8Config, vx: float) -> float:
     return cfg.gain or 2.0 * vx / cfg.lookahead
 
 
-def lap(policy: Policy, cfg: Figure8Config, vx: float, tick=None) -> dict:
+def laps(policy: Policy, cfg: Figure8Config, speeds: list[float], tick=None) -> list[dict]:
+    """One lap result per forward speed, ``cfg.trials`` robots each, every speed's robots side by
+    side in one batch (each alone on its floor; the per-step Python and policy work is shared)."""
+    k, n = len(speeds), cfg.trials
+    robots = k * n
     heading = start_heading()
-    gain = pursuit_gain(cfg, vx)
+    vx = np.repeat(np.asarray(speeds, dtype=np.float64), n)
+    gain = np.repeat([pursuit_gain(cfg, v) for v in speeds], n)
     env = eval_env(
-        policy, cfg.trials, cfg.timeout_s, vx, 0.0, 0.0, accel=2.0, seed=cfg.seed, friction=cfg.friction
+        policy, robots, cfg.timeout_s, speeds[0], 0.0, 0.0, accel=2.0, seed=cfg.seed, friction=cfg.friction
     )
     env.cfg.heading, env.cfg.random_heading = heading, False
     env.cfg.commands.yaw_accel = (50.0, 50.0)  # the controller's command takes effect at once
     env.reset()
+    env.command_target[:, 0] = torch.from_numpy(vx).to(env.command_target.dtype)  # each its speed
     path = path_points()
-    tracker = Tracker(path, cfg.trials)
+    tracker = Tracker(path, robots)
     obs = env.get_observations()
-    done = np.zeros(cfg.trials, dtype=bool)
-    failed = np.zeros(cfg.trials, dtype=bool)
-    times = np.full(cfg.trials, np.nan)
-    errors, speed_err, xy_log = [[] for _ in range(cfg.trials)], [[] for _ in range(cfg.trials)], []
+    done = np.zeros(robots, dtype=bool)
+    failed = np.zeros(robots, dtype=bool)
+    times = np.full(robots, np.nan)
+    errors, speed_err = [[] for _ in range(robots)], [[] for _ in range(robots)]
+    first = np.arange(k) * n  # each speed's first robot: its plotted path and its video
+    xy_log: list[list[np.ndarray]] = [[] for _ in range(k)]
     qpos_log: list[np.ndarray] = []
     total = tracker.length[-1]
     steps = int(cfg.timeout_s / env.dt)
-    for k in range(steps):
+    ticked = 0.0
+    for step in range(steps):
         s = env.state
         xy = s.base_pos[:, :2].numpy().astype(np.float64)
         dist = tracker.update(xy)
-        forward = quat_rotate(s.base_quat, torch.tensor([[1.0, 0.0, 0.0]]).expand(cfg.trials, 3)).numpy()
+        forward = quat_rotate(s.base_quat, torch.tensor([[1.0, 0.0, 0.0]]).expand(robots, 3)).numpy()
         yaw = np.arctan2(forward[:, 1], forward[:, 0])
         error = heading_error(tracker, xy, yaw, cfg.lookahead)
         wz = np.clip(gain * error, -cfg.max_yaw_rate, cfg.max_yaw_rate)
@@ -207,48 +216,58 @@ def lap(policy: Policy, cfg: Figure8Config, vx: float, tick=None) -> dict:
         speed = np.linalg.norm(np.array(env.sim.qvel[:, :2]), axis=1)
         for i in np.flatnonzero(~done):
             errors[i].append(dist[i])
-            speed_err[i].append(abs(speed[i] - vx))
-        if not done[0]:  # robot 0's path until it finishes or falls (a fall resets it elsewhere)
-            xy_log.append(xy.copy())
-        qpos_log.append(np.array(env.sim.qpos[0]))
+            speed_err[i].append(abs(speed[i] - vx[i]))
+        for j, r in enumerate(first):
+            if not done[r]:  # the first robot's path until it finishes or falls (a fall resets it)
+                xy_log[j].append(xy[r].copy())
+        qpos_log.append(np.array(env.sim.qpos[first]))
         finished = ~done & (tracker.progress() >= total - 0.05)
-        times[finished] = (k + 1) * env.dt
+        times[finished] = (step + 1) * env.dt
         done |= finished
         if done.all():
             break
         obs, _, dones, extras = env.step(torch.from_numpy(policy(obs["policy"].numpy())))
         if tick:
-            tick(env.dt)
+            running = int((~done.reshape(k, n)).any(1).sum())
+            tick(env.dt * running)
+            ticked += env.dt * running
         fell = (dones & ~extras["time_outs"]).numpy() & ~done
         failed |= fell
         done |= fell
     if tick:
-        tick(max(0.0, cfg.timeout_s - (k + 1) * env.dt))  # a lap that ends early: the rest is done
-    ok = ~failed & np.isfinite(times)
-    return {
-        "time": float(np.median(times[ok])) if ok.any() else None,
-        "path_error": float(np.mean([np.mean(errors[i]) for i in np.flatnonzero(ok)])) if ok.any() else None,
-        "velocity_error": float(np.mean([np.mean(speed_err[i]) for i in np.flatnonzero(ok)]))
-        if ok.any()
-        else None,
-        "path_error_worst": float(max(np.mean(errors[i]) for i in np.flatnonzero(ok))) if ok.any() else None,
-        "completed": int(ok.sum()),
-        "trials": cfg.trials,
-        "gain": gain,
-        "xy": np.array(xy_log)[:, 0],
-        "qpos": np.array(qpos_log),
-    }
+        tick(max(0.0, k * cfg.timeout_s - ticked))  # laps that end early: the rest is done
+    out = []
+    for j in range(k):
+        own = slice(j * n, (j + 1) * n)
+        ok = np.flatnonzero(~failed[own] & np.isfinite(times[own])) + j * n
+        path_err = [np.mean(errors[i]) for i in ok]
+        out.append({
+            "time": float(np.median(times[ok])) if len(ok) else None,
+            "path_error": float(np.mean(path_err)) if len(ok) else None,
+            "velocity_error": float(np.mean([np.mean(speed_err[i]) for i in ok])) if len(ok) else None,
+            "path_error_worst": float(max(path_err)) if len(ok) else None,
+            "completed": len(ok),
+            "trials": n,
+            "gain": float(gain[j * n]),
+            "xy": np.array(xy_log[j]),
+            "qpos": np.array(qpos_log)[:, j],
+        })  # fmt: skip
+    return out
+
+
+def lap(policy: Policy, cfg: Figure8Config, vx: float, tick=None) -> dict:
+    """The lap result at one forward speed (``laps`` of one)."""
+    return laps(policy, cfg, [vx], tick)[0]
 
 
 def evaluate(cfg: Figure8Config, progress=None) -> dict:
     policy = resolve(cfg.policy, cfg.robot, "turn")
     result: dict = {"policy": str(policy.folder), "robot": policy.robot}
-    laps = {}
+    done: dict[str, dict] = {}
     speeds = [float(v) for v in cfg.speeds.split(",")]
     bar = start(progress, f"figure8 {policy.robot}", len(speeds) * cfg.timeout_s)
-    for vx in speeds:
-        r = lap(policy, cfg, vx, bar.tick)
-        laps[f"{vx:.1f}"] = r
+    for vx, r in zip(speeds, laps(policy, cfg, speeds, bar.tick), strict=True):
+        done[f"{vx:.1f}"] = r
         result[f"{vx:.1f}"] = {k: v for k, v in r.items() if k not in ("xy", "qpos")}
         bar(f"v_x {vx:.1f}: {r['completed']} of {cfg.trials} laps, time {r['time']}")
     bar.close()
@@ -256,11 +275,11 @@ def evaluate(cfg: Figure8Config, progress=None) -> dict:
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(result, indent=2))
-    _plot(laps, out / "figure8.png", policy)
-    if cfg.video and laps:
+    _plot(done, out / "figure8.png", policy)
+    if cfg.video and done:
         from scheetah.eval.rollout import video
 
-        video(policy.robot, next(iter(laps.values()))["qpos"], out / "figure8.mp4")
+        video(policy.robot, next(iter(done.values()))["qpos"], out / "figure8.mp4")
     return result
 
 
