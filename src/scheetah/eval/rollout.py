@@ -218,6 +218,10 @@ def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, wid
     from scheetah.robot import build
 
     model = build.load_model(robot)
+    # Software rendering (EGL on the CPU): a 1024 shadow map, no multisampling and no floor
+    # reflection take 87 ms a frame against 336 with the model's 4096 / 4 / reflection (measured
+    # at 480 x 360, session 18), so the eight videos of `eval all` no longer take minutes.
+    model.vis.quality.shadowsize, model.vis.quality.offsamples = 1024, 0
     data = mujoco.MjData(model)
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE
@@ -230,6 +234,7 @@ def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, wid
             z = max(0.3, float(data.qpos[2])) if follow_height else 0.3
             cam.lookat[:] = (data.qpos[0] - 0.15, data.qpos[1], z)
             renderer.update_scene(data, camera=cam)
+            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
             frames.append(renderer.render().copy())
     iio.imwrite(path, np.stack(frames), plugin="FFMPEG", fps=fps, codec="libx264", macro_block_size=1)
     return path
