@@ -63,9 +63,9 @@ class SpeedConfig:
     """Seed of the observation noise."""
     batch: int = 4
     """Targets run side by side in one batch (MuJoCo engine): each robot is still alone on its floor
-    and each target its own run from a stand, but a batch of 32 robots costs a third per robot of
-    8 (the per-step Python and policy work is shared); a sweep that ends mid-batch has simulated
-    the batch's remaining targets for nothing."""
+    and each target its own run from a stand, but the per-step Python and policy work is shared
+    (measured: 99 ms per simulated robot-second at 8 robots, 34 at 64); a sweep that ends mid-batch
+    has simulated the batch's remaining targets for nothing."""
     friction: float = spec.FRICTION
     """Foot-floor friction coefficient of the floor (MuJoCo engine; the model's is 1.0, training
     randomises 0.3-1.0 unless a policy's config says otherwise): how a policy copes with a
