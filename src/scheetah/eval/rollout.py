@@ -166,8 +166,9 @@ def run_many(
 ) -> list[Trace]:
     """``trials`` robots per (v_x, ω_z) command, every command's robots side by side in one batch,
     each command run for its own ``seconds``: without observation noise the same as one ``run``
-    per command (each robot is alone on its floor; with it, other noise draws), at a third of the cost per robot (measured: 34 against 99 ms per simulated
-    robot-second at 64 and 8 robots), since the per-step work in Python and the policy is shared.
+    per command (each robot is alone on its floor; with it, other noise draws), at a third of the
+    cost per robot (measured: 34 against 99 ms per simulated robot-second at 64 and 8 robots),
+    since the per-step work in Python and the policy is shared.
     ``tick(dt)`` advances by the simulated time of the commands still running."""
     k = len(commands)
     longest = max(seconds)
