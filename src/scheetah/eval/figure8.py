@@ -255,11 +255,6 @@ def laps(policy: Policy, cfg: Figure8Config, speeds: list[float], tick=None) -> 
     return out
 
 
-def lap(policy: Policy, cfg: Figure8Config, vx: float, tick=None) -> dict:
-    """The lap result at one forward speed (``laps`` of one)."""
-    return laps(policy, cfg, [vx], tick)[0]
-
-
 def evaluate(cfg: Figure8Config, progress=None) -> dict:
     policy = resolve(cfg.policy, cfg.robot, "turn")
     result: dict = {"policy": str(policy.folder), "robot": policy.robot}

@@ -49,11 +49,8 @@ class Trace:
     done: np.ndarray | None = None
     """(T, N) the robot fell in this control step (and was reset)."""
     qpos_all: np.ndarray | None = None
-    """(T, N, nq) every robot's MuJoCo state (kept by ``run_many``, which renders any of them)."""
-    com: np.ndarray | None = None
-    """(T, N, 2) the whole robot's centre of mass, world x and y, m (MuJoCo engine). With the yaw
-    spine bent the base (the front trunk) is up to 0.14 m beside it, so a pivot about a still centre
-    of mass moves the base forward: session 17 measured 0.7 m/s "in place" at 7.4 rad/s."""
+    """(T, N, nq) every robot's MuJoCo state (kept by ``run_many``; ``com_path`` reads the centre of
+    mass from it)."""
 
     def part(self, robots: slice, steps: int) -> Trace:
         """The first ``steps`` control steps of the robots ``robots``, as if they had run alone for
@@ -66,7 +63,7 @@ class Trace:
             upright=cut(self.upright), command=cut(self.command), joint_pos=cut(self.joint_pos),
             contact=self.contact[: steps * sub, robots], physics_dt=self.physics_dt, fell=done.any(0),
             qpos=self.qpos_all[:steps, robots.start or 0], joint_vel=cut(self.joint_vel),
-            joint_torque=cut(self.joint_torque), done=done, com=cut(self.com),
+            joint_torque=cut(self.joint_torque), done=done, qpos_all=cut(self.qpos_all),
         )  # fmt: skip
 
 
@@ -80,6 +77,17 @@ def com_xy(model: mujoco.MjModel, data: mujoco.MjData, qpos: np.ndarray) -> np.n
         mujoco.mj_kinematics(model, data)
         out[i] = mass @ data.xipos[:, :2] / mass.sum()
     return out
+
+
+def com_path(robot: str, qpos_all: np.ndarray) -> np.ndarray:
+    """``(T, N, 2)`` centre of mass of ``(T, N, nq)`` states. With the yaw spine bent the base (the
+    front trunk) is up to 0.14 m beside it, so a pivot about a still centre of mass moves the base
+    forward: session 17 measured 0.7 m/s "in place" at 7.4 rad/s."""
+    from scheetah.robot import build
+
+    model = build.load_model(robot)
+    flat = qpos_all.reshape(-1, qpos_all.shape[-1])
+    return com_xy(model, mujoco.MjData(model), flat).reshape(*qpos_all.shape[:2], 2)
 
 
 def floor(friction: float = spec.FRICTION) -> DomainRandConfig:
@@ -120,12 +128,11 @@ def run(policy: Policy, env: LocomotionEnv, seconds: float, tick=None, every_sta
     ``every_state`` keeps every robot's state (``qpos_all``), not only the first one's."""
     steps = int(round(seconds / env.dt))
     obs = env.get_observations()
-    keys = "vx wz v_world upright command joint_pos joint_vel joint_torque contact qpos com done".split()
+    keys = "vx wz v_world upright command joint_pos joint_vel joint_torque contact qpos done".split()
     if every_state:
         keys.append("qpos_all")
     rows: dict[str, list] = {k: [] for k in keys}
     fell = np.zeros(env.num_envs, dtype=bool)
-    scratch = mujoco.MjData(env.sim.model)
     for _ in range(steps):
         actions = torch.from_numpy(policy(obs["policy"].numpy()))
         obs, _, done, extras = env.step(actions)
@@ -143,7 +150,6 @@ def run(policy: Policy, env: LocomotionEnv, seconds: float, tick=None, every_sta
         rows["joint_torque"].append(s.joint_torque.numpy().copy())
         rows["contact"].append(np.swapaxes(env._last_rec[:, :, env.sim.foot_found] > 0, 0, 1))
         rows["qpos"].append(np.array(env.sim.qpos[0]))
-        rows["com"].append(com_xy(env.sim.model, scratch, env.sim.qpos))
         if every_state:
             rows["qpos_all"].append(np.array(env.sim.qpos))
         if tick:

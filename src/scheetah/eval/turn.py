@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from scheetah.eval.progress import Progress, start
+from scheetah.eval.rollout import com_path
 from scheetah.eval.speed import (
     SPINE,
     held,
@@ -141,7 +142,8 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
         forward = trace.vx[-n:].mean(0)
         ok = held(mean, std, trace.fell, trace.upright[-n:].min(0)) & tracks_forward(forward, vx, cfg)
         lateral = centripetal_acceleration(trace.v_world[-n:], wz[-n:])
-        com = com_speed(None if trace.com is None else trace.com[-n:], float(policy.desc["control_dt"]))
+        com = None if trace.qpos_all is None else com_path(policy.robot, trace.qpos_all[-n:])
+        com = com_speed(com, float(policy.desc["control_dt"]))
         rows.append({
             "target": target, "achieved": mean, "std": std, "held": ok, "fell": trace.fell,
             "forward": forward, "lateral": lateral, "com": com,
