@@ -222,6 +222,32 @@ def test_min_spine_noise_std_floors_the_spine_alone():
         Runner(LocomotionEnv(rigid.env), rigid, log_dir=None)
 
 
+def test_floor_joints_floors_the_named_joints_on_either_robot():
+    """ppo.floor_joints hip,roll_spine at 0.5 on a policy whose std is 0.05: the four hips and the
+    roll spine sample with std 0.5, the other actions keep 0.05, on the rigid robot the hips alone;
+    a name that matches no joint of the robot is refused."""
+    from scheetah.tasks import make_task
+    from scheetah.train.run import Runner, TrainError
+
+    for robot, size in (("spine", 15), ("rigid", 12)):
+        cfg = make_task("turn", robot)
+        cfg.env.num_envs, cfg.env.threads = 512, 1
+        cfg.ppo.hidden_dims, cfg.ppo.init_noise_std = (16, 16), 0.05
+        cfg.ppo.floor_joints, cfg.ppo.floor_joints_std = ("hip", "roll_spine"), 0.5
+        env = LocomotionEnv(cfg.env)
+        obs = env.get_observations()
+        actor = Runner(env, cfg, log_dir=None).alg.actor
+        noise = (actor(obs, stochastic_output=True) - actor(obs)).std(0)
+        expected = torch.full((size,), 0.05)
+        expected[[0, 3, 6, 9]] = 0.5  # each leg's hip, thigh, calf in turn
+        if robot == "spine":
+            expected[14] = 0.5  # yaw, pitch, roll spine after the legs
+        assert torch.allclose(noise, expected, rtol=0.15), (robot, noise)
+    cfg.ppo.floor_joints = ("roll_spine",)
+    with pytest.raises(TrainError, match="no joint of this robot"):
+        Runner(LocomotionEnv(cfg.env), cfg, log_dir=None)
+
+
 def test_gymnasium_view_passes_the_checker():
     from gymnasium.utils.env_checker import check_env
 

@@ -118,6 +118,8 @@ def test_overrides_reach_any_field():
     assert cfg.env.armature == 0.0 and isinstance(cfg.env.armature, float)
     overrides.apply(cfg, "env.armature=none")
     assert cfg.env.armature is None
+    overrides.apply(cfg, "ppo.floor_joints=hip,roll_spine")  # an empty tuple by default: names
+    assert cfg.ppo.floor_joints == ("hip", "roll_spine")
     for bad in ("env.nothing=1", "ppo.learning_rate=fast", "env.rewards.nope.weight=1", "noequals",
                 "env.armature=light", "env.rewards.spine_undulation.params.beta=1"):  # fmt: skip
         with pytest.raises(ValueError, match="--set"):

@@ -18,9 +18,14 @@ def _parse(text: str, like):
             return False
         raise ValueError(f"expected true or false, got {text!r}")
     if isinstance(like, tuple):
-        kind = type(like[0]) if like else float
-        items = [x for x in text.split(",") if x.strip()]
-        return tuple(_parse(x.strip(), kind(0) if kind in (int, float) else "") for x in items)
+        items = [x.strip() for x in text.split(",") if x.strip()]
+        if not like:  # an empty default says nothing of its kind: numbers if they all are, else names
+            try:
+                return tuple(float(x) for x in items)
+            except ValueError:
+                return tuple(items)
+        kind = type(like[0])
+        return tuple(_parse(x, kind(0) if kind in (int, float) else "") for x in items)
     if isinstance(like, int):
         return int(text)
     if isinstance(like, float):

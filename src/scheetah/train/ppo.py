@@ -28,6 +28,13 @@ class PPOConfig:
     """Floor on the spine joints' noise standard deviation alone (0: none; spine robot only; not the
     paper's method). Started from the rigid twin (``--init-from-rigid``) the spine's noise falls from
     0.3 to about 0.08 within 300 iterations while the spine stays nearly straight."""
+    floor_joints: tuple[str, ...] = ()
+    """Joints whose noise std is floored at ``floor_joints_std`` (name endings, as
+    ``joint_deviation_l1``'s ``joints``: ``hip`` is the four hips; empty: none; not the paper's
+    method). The shipped turn pair's hips explore with std 0.15 (0.04 rad at action scale 0.25),
+    where a stance wide enough for a faster turn wants the outer hips 0.2 rad out."""
+    floor_joints_std: float = 0.0
+    """The noise std floor of ``floor_joints``."""
     symmetry_augmentation: bool = False
     """Add each mini-batch's left-right mirror image to it (rsl-rl's symmetry extension with
     ``scheetah.mdp.symmetry.mirror``; not the paper's method). The update then sees twice the

@@ -27,7 +27,7 @@ from scheetah.mdp import observations as obs_layout
 from scheetah.mdp import rewards as R
 from scheetah.robot import spec
 from scheetah.tasks import TaskConfig
-from scheetah.train.ppo import train_cfg
+from scheetah.train.ppo import PPOConfig, train_cfg
 
 CHECKPOINT = re.compile(r"model_(\d+)\.pt$")
 
@@ -110,19 +110,26 @@ def _configure_cpu_distributed(runner: OnPolicyRunner) -> None:
         )
 
 
-def floor_spine_noise(runner: OnPolicyRunner, floor: float, spine_floor: float) -> None:
-    """Per-action noise floors: ``floor`` for the legs, ``spine_floor`` for the spine joints.
+def floor_noise(runner: OnPolicyRunner, cfg: PPOConfig) -> None:
+    """Per-action noise floors: ``min_noise_std`` for every action, ``min_spine_noise_std`` for the
+    spine joints and ``floor_joints_std`` for ``floor_joints`` (the highest floor that applies).
     rsl-rl's ``std_range`` is one scalar pair; its clamp takes tensors as well, so both ends become
     per-action tensors."""
     names = runner.env.joint_names  # type: ignore[attr-defined]
-    spine = [i for i, n in enumerate(names) if spec.joint_kind(n) == "spine"]
-    if not spine:
-        raise TrainError("ppo.min_spine_noise_std: the rigid robot has no spine joints")
     dist = runner.alg.actor.distribution
     if getattr(dist, "std_type", None) != "scalar":
-        raise TrainError("ppo.min_spine_noise_std needs rsl-rl's scalar std parameter")
-    low = torch.full((len(names),), max(floor, 1e-6), device=dist.std_param.device)
-    low[spine] = max(floor, spine_floor)
+        raise TrainError("per-joint noise floors need rsl-rl's scalar std parameter")
+    low = torch.full((len(names),), max(cfg.min_noise_std, 1e-6), device=dist.std_param.device)
+    if cfg.min_spine_noise_std > 0:
+        spine = [i for i, n in enumerate(names) if spec.joint_kind(n) == "spine"]
+        if not spine:
+            raise TrainError("ppo.min_spine_noise_std: the rigid robot has no spine joints")
+        low[spine] = low[spine].clamp(min=cfg.min_spine_noise_std)
+    if cfg.floor_joints_std > 0:
+        chosen = [i for i, n in enumerate(names) if n.endswith(tuple(cfg.floor_joints))]
+        if not chosen:
+            raise TrainError(f"ppo.floor_joints {','.join(cfg.floor_joints)}: no joint of this robot")
+        low[chosen] = low[chosen].clamp(min=cfg.floor_joints_std)
     dist.std_range = [low, torch.full_like(low, float(dist.std_range[1]))]
 
 
@@ -135,8 +142,8 @@ class Runner(OnPolicyRunner):
         if device == "cuda" and int(os.getenv("WORLD_SIZE", "1")) > 1:
             device = f"cuda:{int(os.getenv('LOCAL_RANK', '0'))}"
         super().__init__(env, train_cfg(cfg.ppo), log_dir=log_dir, device=device)
-        if cfg.ppo.min_spine_noise_std > 0:
-            floor_spine_noise(self, cfg.ppo.min_noise_std, cfg.ppo.min_spine_noise_std)
+        if cfg.ppo.min_spine_noise_std > 0 or cfg.ppo.floor_joints_std > 0:
+            floor_noise(self, cfg.ppo)
 
     def _configure_multi_gpu(self) -> None:
         if self.device == "cpu":
