@@ -213,6 +213,21 @@ def test_turn_task_narrow_yaw_kernel_is_steeper_near_the_target():
     assert float(R.track_ang_vel_z_exp(s, std=1.6)[0]) == pytest.approx(math.exp(-1 / 16), rel=1e-5)
 
 
+def test_turn_task_narrow_forward_kernel_prices_a_slowdown():
+    """The turn task's narrow forward-velocity kernel (std 0.3, off until its weight is set) at a
+    2 m/s command run at 1.7 m/s: exp(-(0.3/0.3)²) = e^-1, 63 % lost, where the wide kernel
+    (std 0.8) keeps exp(-(0.3/0.8)²) = 0.869."""
+    from scheetah.tasks import make_task
+
+    terms = make_task("turn", "rigid").env.rewards
+    fine = terms["track_lin_vel_xy_fine"]
+    assert fine.weight == 0.0
+    s = state(command=torch.tensor([[2.0, 0, 2.0]]), lin_vel_b=torch.tensor([[1.7, 0, 0.0]]))
+    assert float(fine.func(s, **fine.params)[0]) == pytest.approx(math.exp(-1.0), rel=1e-5)
+    wide = terms["track_lin_vel_xy_exp"]
+    assert float(wide.func(s, **wide.params)[0]) == pytest.approx(math.exp(-((0.3 / 0.8) ** 2)), rel=1e-5)
+
+
 def test_yaw_error_l1_keeps_its_slope_where_the_kernel_is_flat():
     """An 8 rad/s command turned at 3.5 rad/s (the shipped turn-spine at 1 m/s): the wide kernel
     (std 1.6) gives exp(-(4.5/1.6)²) = 0.00037 and turning 1 rad/s faster adds only 0.006 to it,

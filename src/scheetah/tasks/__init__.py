@@ -107,6 +107,11 @@ def turn(robot: str) -> TaskConfig:
     # a 0.4 rad/s shortfall costs 6 % of it, and the session-8 spine turned 1.57 rad/s at 2 m/s for
     # a 2 rad/s command while turning 1.77 when asked for 3.
     rewards["track_ang_vel_z_fine"] = R.RewardTerm(R.track_ang_vel_z_exp, 0.0, {"std": 0.4})
+    # A narrow forward-velocity kernel (off unless its weight is set), the counterpart of the
+    # narrow yaw one: the wide kernel (std 0.8) prices a 0.3 m/s shortfall at 13 % of its weight,
+    # so at the limit of its grip the shipped turn-spine gives up forward speed for yaw rate (at 2 m/s
+    # on the figure-8's arcs it slows down; at 1 m/s and 5 rad/s it runs 0.6-0.8 m/s).
+    rewards["track_lin_vel_xy_fine"] = R.RewardTerm(R.track_lin_vel_xy_exp, 0.0, {"std": 0.3})
     # A linear yaw-rate error penalty (off unless its weight is set): measured on the shipped
     # turn-spine at 1 m/s, an 8 rad/s command is turned at 3.5 rad/s, where both kernels are flat.
     rewards["ang_vel_z_error_l1"] = R.RewardTerm(R.ang_vel_z_error_l1, 0.0)
