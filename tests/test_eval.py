@@ -296,6 +296,16 @@ def test_figure8_path_and_a_five_centimetre_offset():
     assert path_error(path) == pytest.approx(0.0, abs=1e-4)  # chords of the 1 cm polyline
 
 
+def test_figure8_exact_lap_time_counts_the_ramp_from_the_stand():
+    """At 2 m/s with the 2 m/s² ramp: 1 s of ramp covers 1 m, the other 16.138 - 0.05 - 1 m take
+    7.544 s at 2 m/s, 8.544 s in all; a ramp of 1000 m/s² leaves the distance over v_x."""
+    from scheetah.eval.figure8 import exact_lap_time
+
+    assert exact_lap_time(2.0) == pytest.approx(8.544, abs=2e-3)
+    assert exact_lap_time(2.0, accel=1000.0) == pytest.approx((16.138 - 0.05) / 2.0, abs=2e-3)
+    assert exact_lap_time(1.0) == pytest.approx(0.5 + (16.088 - 0.25) / 1.0, abs=2e-3)
+
+
 def test_figure8_pursuit_gain_asks_an_arc_its_own_yaw_rate():
     """A robot on the right arc (clockwise, R = 1 m), facing along it: the default gain commands
     v_x / R, the yaw rate the arc needs; the old fixed gain of 3 asked for 0.75 of 2 rad/s."""

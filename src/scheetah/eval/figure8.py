@@ -32,6 +32,10 @@ from scheetah.policy import Policy, resolve
 from scheetah.robot import spec
 
 RADIUS, STRAIGHT = 1.0, 4.0
+RAMP_ACCEL = 2.0
+"""m/s²: the forward command ramps from the stand to v_x at this rate (the env's eq. 1 ramp)."""
+FINISH_MARGIN = 0.05
+"""m: a lap is complete this far before the end of the path."""
 
 
 def path_points(spacing: float = 0.01) -> np.ndarray:
@@ -103,6 +107,14 @@ class Tracker:
         target = self.progress() + distance
         idx = np.minimum(np.searchsorted(self.length, target), len(self.path) - 1)
         return self.path[idx]
+
+
+def exact_lap_time(vx: float, accel: float = RAMP_ACCEL) -> float:
+    """Seconds a lap takes a robot that tracks the ramped command exactly from the stand: the
+    floor of this protocol's lap time without running faster than commanded (8.54 s at 2 m/s)."""
+    distance = float(np.sum(np.linalg.norm(np.diff(path_points(), axis=0), axis=1))) - FINISH_MARGIN
+    ramp_s = vx / accel
+    return ramp_s + (distance - 0.5 * accel * ramp_s**2) / vx
 
 
 def path_error(xy: np.ndarray) -> float:
@@ -185,7 +197,15 @@ def laps(policy: Policy, cfg: Figure8Config, speeds: list[float], tick=None) -> 
     vx = np.repeat(np.asarray(speeds, dtype=np.float64), n)
     gain = np.repeat([pursuit_gain(cfg, v) for v in speeds], n)
     env = eval_env(
-        policy, robots, cfg.timeout_s, speeds[0], 0.0, 0.0, accel=2.0, seed=cfg.seed, friction=cfg.friction
+        policy,
+        robots,
+        cfg.timeout_s,
+        speeds[0],
+        0.0,
+        0.0,
+        accel=RAMP_ACCEL,
+        seed=cfg.seed,
+        friction=cfg.friction,
     )
     env.cfg.heading, env.cfg.random_heading = heading, False
     env.cfg.commands.yaw_accel = (50.0, 50.0)  # the controller's command takes effect at once
@@ -221,7 +241,7 @@ def laps(policy: Policy, cfg: Figure8Config, speeds: list[float], tick=None) -> 
             if not done[r]:  # the first robot's path until it finishes or falls (a fall resets it)
                 xy_log[j].append(xy[r].copy())
         qpos_log.append(np.array(env.sim.qpos[first]))
-        finished = ~done & (tracker.progress() >= total - 0.05)
+        finished = ~done & (tracker.progress() >= total - FINISH_MARGIN)
         times[finished] = (step + 1) * env.dt
         done |= finished
         if done.all():

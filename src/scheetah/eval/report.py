@@ -366,11 +366,16 @@ def render(results: dict, out: Path) -> str:
                 notes.append(
                     f"{robot} {x['completed']} of {x['trials']} laps, worst {x['path_error_worst']:.3f} m"
                 )
-        if notes:
-            lines += [
-                "",
-                "Time: the median lap; errors: the mean over the laps. At 2.0 m/s: " + "; ".join(notes) + ".",
-            ]
+        from scheetah.eval.figure8 import RAMP_ACCEL, exact_lap_time
+
+        exact = " / ".join(f"{exact_lap_time(float(v)):.2f}" for v in ("1.0", "1.5", "2.0", "2.5"))
+        lines += [
+            "",
+            "Time: the median lap; errors: the mean over the laps"
+            + (". At 2.0 m/s: " + "; ".join(notes) if notes else "")
+            + f". From the stand, the command ramping at {RAMP_ACCEL:g} m/s², a robot that ran exactly"
+            f" v_x would take {exact} s: a faster lap runs faster than commanded.",
+        ]
         lines += [""] + _plots(out, "figure8", r)
     if "righting-spine" in r or "righting-rigid" in r:
         lines += [
