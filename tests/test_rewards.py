@@ -228,6 +228,18 @@ def test_turn_task_narrow_forward_kernel_prices_a_slowdown():
     assert float(wide.func(s, **wide.params)[0]) == pytest.approx(math.exp(-((0.3 / 0.8) ** 2)), rel=1e-5)
 
 
+def test_turn_task_crouch_term_rewards_a_lower_base():
+    """The turn task's crouch term (off until its weight is set): the base at its standing 0.36 m
+    earns exp(-(0.06 / 0.1)²) = 0.698 of it, at the 0.30 m target all of it."""
+    from scheetah.tasks import make_task
+
+    term = make_task("turn", "spine").env.rewards["base_height_exp"]
+    assert term.weight == 0.0
+    pos = torch.tensor([[0.0, 0.0, 0.36], [0.0, 0.0, 0.30]])
+    r = term.func(state(2, base_pos=pos), **term.params)
+    assert r.tolist() == pytest.approx([math.exp(-0.36), 1.0], rel=1e-5)
+
+
 def test_yaw_error_l1_keeps_its_slope_where_the_kernel_is_flat():
     """An 8 rad/s command turned at 3.5 rad/s (the shipped turn-spine at 1 m/s): the wide kernel
     (std 1.6) gives exp(-(4.5/1.6)²) = 0.00037 and turning 1 rad/s faster adds only 0.006 to it,

@@ -112,6 +112,10 @@ def turn(robot: str) -> TaskConfig:
     # so at the limit of its grip the shipped turn-spine gives up forward speed for yaw rate (at 2 m/s
     # on the figure-8's arcs it slows down; at 1 m/s and 5 rad/s it runs 0.6-0.8 m/s).
     rewards["track_lin_vel_xy_fine"] = R.RewardTerm(R.track_lin_vel_xy_exp, 0.0, {"std": 0.3})
+    # A crouch (off unless its weight is set): the moving turn is held by the load on the outer
+    # feet, the floor pushing the centre of mass inward at 4.8 m/s² near the static tipping limit
+    # g·w/h of its stance (scripts/turn_grip.py); a lower base raises that limit.
+    rewards["base_height_exp"] = R.RewardTerm(R.base_height_exp, 0.0, {"target": 0.30, "std": 0.1})
     # A linear yaw-rate error penalty (off unless its weight is set): measured on the shipped
     # turn-spine at 1 m/s, an 8 rad/s command is turned at 3.5 rad/s, where both kernels are flat.
     rewards["ang_vel_z_error_l1"] = R.RewardTerm(R.ang_vel_z_error_l1, 0.0)
