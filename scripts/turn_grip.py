@@ -4,10 +4,10 @@ Drives robots of a policy at a fixed command (v_x, ω_z) as ``eval turn`` does (
 the model's floor), and over the last 3 s recomputes each control step's contacts in MuJoCo
 (``mj_forward`` on the robot's state and motor targets, ``mj_contactForce``). It prints the
 horizontal ground force toward the turn's centre per kilogram of robot (the centre of mass's
-instantaneous inward acceleration), and per foot: the share of time in stance, the mean normal
-load in stance, the median friction use |F_t| / (μ F_n), the share of stance samples at the
-friction cone and the median slip speed. A grip-limited turn has its feet at the cone; a
-tipping-limited one has its inner feet unloaded with friction to spare.
+instantaneous inward acceleration) and the centre of mass's height, and per foot: the share of
+time in stance, the mean normal load in stance, the median friction use |F_t| / (μ F_n), the
+share of stance samples at the friction cone and the median slip speed. A grip-limited turn has
+its feet at the cone; a tipping-limited one has its inner feet unloaded with friction to spare.
 
     .venv/bin/python scripts/turn_grip.py policies/turn-spine --vx 1.0 --wz 5.0
 """
@@ -58,7 +58,7 @@ def grip(policy_dir: str, vx: float, wz: float, robots: int = 4, window_s: float
     obs = env.get_observations()
     steps = int(round(seconds / env.dt))
     first = steps - int(round(window_s / env.dt))
-    inward, speed, yaw_rate = [], [], []
+    inward, speed, yaw_rate, height = [], [], [], []
     feet: dict[str, list[np.ndarray]] = {f: [] for f in FEET}
     for k in range(steps):
         obs, *_ = env.step(torch.from_numpy(policy(obs["policy"].numpy())))
@@ -74,12 +74,13 @@ def grip(policy_dir: str, vx: float, wz: float, robots: int = 4, window_s: float
             inward.append(sum(f[:2] for f in forces.values()) @ centre / mass)
             speed.append(float(np.linalg.norm(v)))
             yaw_rate.append(float(data.qvel[5]))
+            height.append(float(data.subtree_com[1][2]))
             for f in FEET:
                 feet[f].append(forces[f])
     print(
         f"({vx:g}, {wz:g}), {robots} robots, last {window_s:g} s: yaw rate {np.mean(yaw_rate):.2f} rad/s, "
         f"centre of mass {np.mean(speed):.2f} m/s, ground force toward the centre {np.mean(inward):.2f} "
-        f"m/s² per kg (floor μ {mu:g})"
+        f"m/s² per kg, its height {np.mean(height):.3f} m (floor μ {mu:g})"
     )
     for f in FEET:
         a = np.array(feet[f])
