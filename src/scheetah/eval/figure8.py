@@ -112,7 +112,7 @@ class Tracker:
 def exact_lap_time(vx: float, accel: float = RAMP_ACCEL) -> float:
     """Seconds a lap takes a robot that tracks the ramped command exactly from the stand: the
     floor of this protocol's lap time without running faster than commanded (8.54 s at 2 m/s)."""
-    distance = float(np.sum(np.linalg.norm(np.diff(path_points(), axis=0), axis=1))) - FINISH_MARGIN
+    distance = float(Tracker(path_points(), 1).length[-1]) - FINISH_MARGIN  # what ``laps`` times
     ramp_s = vx / accel
     return ramp_s + (distance - 0.5 * accel * ramp_s**2) / vx
 

@@ -345,7 +345,8 @@ def render(results: dict, out: Path) -> str:
             "| v_x | spine here | spine paper | rigid here | rigid paper |",
             "| --- | --- | --- | --- | --- |",
         ]
-        for vx in ("1.0", "1.5", "2.0", "2.5"):
+        speeds = ("1.0", "1.5", "2.0", "2.5")
+        for vx in speeds:
             cells = []
             for robot in ("spine", "rigid"):
                 x = (r.get(f"figure8-{robot}") or {}).get(vx)
@@ -368,7 +369,7 @@ def render(results: dict, out: Path) -> str:
                 )
         from scheetah.eval.figure8 import RAMP_ACCEL, exact_lap_time
 
-        exact = " / ".join(f"{exact_lap_time(float(v)):.2f}" for v in ("1.0", "1.5", "2.0", "2.5"))
+        exact = " / ".join(f"{exact_lap_time(float(v)):.2f}" for v in speeds)
         lines += [
             "",
             "Time: the median lap; errors: the mean over the laps"
