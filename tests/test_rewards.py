@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import mujoco
+import numpy as np
 import pytest
 import torch
 
@@ -254,3 +255,33 @@ def test_yaw_error_l1_keeps_its_slope_where_the_kernel_is_flat():
     wide = R.track_ang_vel_z_exp(s, std=1.6)
     assert float(wide[0]) == pytest.approx(math.exp(-((4.5 / 1.6) ** 2)), rel=1e-5)
     assert float(wide[1] - wide[0]) < 0.01
+
+
+def test_turn_task_bank_term_rewards_leaning_into_the_turn():
+    """The turn task's bank term (off until its weight is set): a left turn at 1 m/s and
+    g·tan(0.2) = 1.989 rad/s is a coordinated turn banked 0.2 rad; the base rolled 0.2 rad to the
+    left (its left side down, quaternion about x by -0.2) earns all of it, rolled as far to the
+    right exp(-(2 sin 0.2 / 0.25)²) = 8 % of it, and level exp(-(sin 0.2 / 0.25)²) = 53 %."""
+    from scheetah.envs.locomotion import quat_rotate_inverse
+    from scheetah.tasks import make_task
+
+    term = make_task("turn", "spine").env.rewards["bank_into_turn"]
+    assert term.weight == 0.0
+    rolls = torch.tensor([-0.2, 0.2, 0.0])
+    quat = torch.stack([torch.cos(rolls / 2), torch.sin(rolls / 2), 0 * rolls, 0 * rolls], dim=1)
+    gravity_b = quat_rotate_inverse(quat, torch.tensor([[0.0, 0.0, -1.0]]).repeat(3, 1))
+    left_side = np.zeros(3)
+    mujoco.mju_rotVecQuat(left_side, np.array([0.0, 1.0, 0.0]), quat[0].double().numpy())
+    assert left_side[2] == pytest.approx(-math.sin(0.2))  # MuJoCo's convention: its left side down
+    wz = 9.81 * math.tan(0.2)
+    s = state(
+        3,
+        gravity_b=gravity_b,
+        lin_vel_b=torch.tensor([[1.0, 0, 0]]).repeat(3, 1),
+        ang_vel_b=torch.tensor([[0, 0, wz]]).repeat(3, 1),
+    )
+    r = term.func(s, **term.params)
+    s2 = math.sin(0.2)
+    assert r.tolist() == pytest.approx(
+        [1.0, math.exp(-((2 * s2 / 0.25) ** 2)), math.exp(-((s2 / 0.25) ** 2))], rel=1e-4
+    )

@@ -264,6 +264,19 @@ def base_height_exp(s: State, target: float = 0.37, std: float = 0.1) -> torch.T
     return torch.exp(-(s.base_pos[:, 2] - target).square() / std**2)
 
 
+def bank_into_turn(s: State, std: float = 0.25, max_accel: float = 8.0) -> torch.Tensor:
+    """exp(-(g_y - sin φ*)² / std²), φ* = atan(v_x ω_z / g): the trunk leaning into its turn as a
+    coordinated turn does (not a paper term; the paper reports that the roll spine "banks into the
+    turn"). ``g_y`` is the lateral component of gravity in the base frame, positive when the trunk
+    leans left; v_x ω_z is the measured forward speed times yaw rate, the centripetal acceleration
+    of a circle, held to ±``max_accel``. Leaning in moves the stance feet outward of the centre of
+    mass, which is what lets the floor push it inward harder before the outer feet carry all of
+    its weight (scripts/turn_grip.py)."""
+    accel = (s.lin_vel_b[:, 0] * s.ang_vel_b[:, 2]).clamp(-max_accel, max_accel)
+    target = torch.sin(torch.atan2(accel, torch.full_like(accel, 9.81)))
+    return torch.exp(-(s.gravity_b[:, 1] - target).square() / std**2)
+
+
 def feet_on_floor(s: State) -> torch.Tensor:
     """Number of feet touching the floor, upright only (standing on four feet)."""
     return s.feet.contact.float().sum(1) * (-s.gravity_b[:, 2]).clamp_min(0.0)
