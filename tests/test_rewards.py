@@ -285,3 +285,22 @@ def test_turn_task_bank_term_rewards_leaning_into_the_turn():
     assert r.tolist() == pytest.approx(
         [1.0, math.exp(-((2 * s2 / 0.25) ** 2)), math.exp(-((s2 / 0.25) ** 2))], rel=1e-4
     )
+
+
+def test_turn_task_yaw_bend_term_asks_for_a_bend_only_past_the_unbent_limit():
+    """The spine turn task's yaw-bend term (off until its weight is set; the rigid task has none):
+    at (1 m/s, 6 rad/s), a 6 m/s² demand, the target is the full -0.8 rad for a left turn, which
+    earns all of it; at (1, 5.25) the target is half, -0.4, so the unbent spine earns
+    exp(-(0.4/0.5)²) = 53 %; a right turn (1, -6) wants +0.8; in place (0, 8) and at (2, 2), 4 m/s²,
+    it is silent whatever the spine does."""
+    from scheetah.tasks import make_task
+
+    assert "spine_yaw_bend" not in make_task("turn", "rigid").env.rewards
+    term = make_task("turn", "spine").env.rewards["spine_yaw_bend"]
+    assert term.weight == 0.0
+    commands = torch.tensor([[1.0, 0, 6.0], [1.0, 0, 5.25], [1.0, 0, -6.0], [0.0, 0, 8.0], [2.0, 0, 2.0]])
+    pos = torch.zeros(5, len(NAMES))
+    yaw = NAMES.index("yaw_spine")
+    pos[:, yaw] = torch.tensor([-0.8, 0.0, 0.8, -0.8, 0.0])
+    r = term.func(state(5, command=commands, joint_pos=pos), **term.params)
+    assert r.tolist() == pytest.approx([1.0, math.exp(-((0.4 / 0.5) ** 2)), 1.0, 0.0, 0.0], rel=1e-5)

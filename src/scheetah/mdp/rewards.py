@@ -196,6 +196,25 @@ def spine_steering(s: State, omega_threshold: float = 0.3, k: float = 3.5) -> to
     return torch.tanh(-theta / safe * k) * active
 
 
+def spine_yaw_bend(
+    s: State, angle: float = 0.8, demand_low: float = 4.5, demand_high: float = 6.0, std: float = 0.5
+) -> torch.Tensor:
+    """exp(-(θ_yaw - θ*)² / std²) where a turn asks for more sideways acceleration than an unbent
+    spine gives, 0 elsewhere (not a paper term; the paper reports the yaw spine "near its limit
+    during fast turns"). The demand is the commanded v*_x |ω*_z|; above ``demand_low`` the target
+    bend θ* grows linearly to ``angle`` at ``demand_high``, into the turn (negative for a left
+    turn, as in :func:`spine_steering`). In place (v*_x = 0) and on the figure-8's arcs at 2 m/s
+    (4 m/s²) it is silent. Why: the shipped turn-spine with its yaw target pushed 0.8 rad into the
+    turn turns 6.3-6.4 rad/s at (1 m/s, 5-8 rad/s) with the front trunk at 0.93 m/s, against 4.4 at
+    0.79 unbent (scripts/turn_offset.py), but PPO does not find that bend from the unbent policy."""
+    theta = s.joint_pos[:, _joint(s, "yaw_spine")]
+    w = s.command[:, 2]
+    demand = s.command[:, 0].clamp_min(0.0) * w.abs()
+    share = ((demand - demand_low) / (demand_high - demand_low)).clamp(0.0, 1.0)
+    target = -angle * torch.sign(w) * share
+    return torch.exp(-(theta - target).square() / std**2) * (demand > demand_low)
+
+
 # --- supporting terms of the release's run task (robot_lab) -----------------------------------
 
 

@@ -15,7 +15,12 @@ from scheetah.mdp.commands import CommandConfig
 from scheetah.robot import spec
 from scheetah.train.ppo import PPOConfig
 
-SPINE_ONLY: tuple[str, ...] = ("spine_undulation", "spine_steering", "spine_pitch_extension")
+SPINE_ONLY: tuple[str, ...] = (
+    "spine_undulation",
+    "spine_steering",
+    "spine_pitch_extension",
+    "spine_yaw_bend",
+)
 
 
 @dataclass
@@ -102,6 +107,9 @@ def turn(robot: str) -> TaskConfig:
     )
     rewards = run_rewards()
     rewards["spine_steering"] = R.RewardTerm(R.spine_steering, 0.8, {"omega_threshold": 0.3, "k": 3.5})
+    # The yaw spine bent hard where a turn asks for more than an unbent spine gives (off unless its
+    # weight is set): see R.spine_yaw_bend.
+    rewards["spine_yaw_bend"] = R.RewardTerm(R.spine_yaw_bend, 0.0)
     # A second, narrow yaw-rate kernel (off unless its weight is set). The wide one (std 1.6 in the
     # shipped turn runs) keeps a gradient at an 8 rad/s command but is nearly flat near the target:
     # a 0.4 rad/s shortfall costs 6 % of it, and the session-8 spine turned 1.57 rad/s at 2 m/s for
