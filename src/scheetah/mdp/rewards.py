@@ -204,7 +204,7 @@ def spine_yaw_bend(
     during fast turns"). The demand is the commanded v*_x |ω*_z|; above ``demand_low`` the target
     bend θ* grows linearly to ``angle`` at ``demand_high``, into the turn (negative for a left
     turn, as in :func:`spine_steering`). In place (v*_x = 0) and on the figure-8's arcs at 2 m/s
-    (4 m/s²) it is silent. Why: the shipped turn-spine with its yaw target pushed 0.8 rad into the
+    (4 m/s²) it is silent. Why: the session-18 turn-spine with its yaw target pushed 0.8 rad into the
     turn turns 6.3-6.4 rad/s at (1 m/s, 5-8 rad/s) with the front trunk at 0.93 m/s, against 4.4 at
     0.79 unbent (scripts/turn_offset.py), but PPO does not find that bend from the unbent policy."""
     theta = s.joint_pos[:, _joint(s, "yaw_spine")]
@@ -292,7 +292,7 @@ def bank_into_turn(s: State, std: float = 0.25, max_accel: float = 8.0) -> torch
     mass, which is what lets the floor push it inward harder before the outer feet carry all of
     its weight (scripts/turn_grip.py)."""
     accel = (s.lin_vel_b[:, 0] * s.ang_vel_b[:, 2]).clamp(-max_accel, max_accel)
-    target = torch.sin(torch.atan2(accel, torch.full_like(accel, 9.81)))
+    target = accel / torch.sqrt(accel.square() + 9.81**2)  # sin(atan(a / g))
     return torch.exp(-(s.gravity_b[:, 1] - target).square() / std**2)
 
 

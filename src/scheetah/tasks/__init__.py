@@ -125,7 +125,7 @@ def turn(robot: str) -> TaskConfig:
     # g·w/h of its stance (scripts/turn_grip.py); a lower base raises that limit.
     rewards["base_height_exp"] = R.RewardTerm(R.base_height_exp, 0.0, {"target": 0.30, "std": 0.1})
     # A bank (off unless its weight is set): the same load limit, raised by leaning the trunk into
-    # the turn instead of lowering it; at (1, 5) the shipped turn-spine banks its front trunk 0-4°
+    # the turn instead of lowering it; at (1, 5) the session-18 turn-spine banks its front trunk 0-4°
     # where a coordinated turn banks 24°. A wide kernel (std 0.25 in sin φ, about 14°), so a level
     # trunk there still earns 7 % of it and a half-way bank 50 %.
     rewards["bank_into_turn"] = R.RewardTerm(R.bank_into_turn, 0.0, {"std": 0.25})
