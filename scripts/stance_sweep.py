@@ -48,16 +48,12 @@ def main() -> None:
     model = build.load_model(policy.robot)
     data = mujoco.MjData(model)
 
-    def ids(kind: mujoco.mjtObj, names) -> list[int]:
-        return [i for n in names if (i := mujoco.mj_name2id(model, kind, n)) >= 0]
+    def dof(joint: str) -> int:
+        return int(model.jnt_dofadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint)])
 
-    joint = mujoco.mjtObj.mjOBJ_JOINT
-    spine_dofs = [model.jnt_dofadr[j] for j in ids(joint, ("yaw_spine", "pitch_spine", "roll_spine"))]
-    leg_dofs = {
-        leg: [model.jnt_dofadr[j] for j in ids(joint, [f"{leg}_{p}" for p in ("hip", "thigh", "calf")])]
-        for leg in spec.LEGS
-    }
-    site = {leg: ids(mujoco.mjtObj.mjOBJ_SITE, [f"{leg}_foot"])[0] for leg in spec.LEGS}
+    spine_dofs = [dof(j) for j in spec.joint_names(policy.robot) if j in spec.SPINE_JOINTS]
+    leg_dofs = {leg: [dof(f"{leg}_{j}") for j in spec.LEG_JOINTS] for leg in spec.LEGS}
+    site = {leg: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{leg}_foot") for leg in spec.LEGS}
     steps, keep = int(round(seconds / env.dt)), int(round(3.0 / env.dt))
     rows: dict[str, list] = {leg: [] for leg in spec.LEGS}
     jac = np.zeros((3, model.nv))
@@ -77,8 +73,8 @@ def main() -> None:
                     continue
                 mujoco.mj_jacSite(model, data, jac, None, site[leg])
                 v = jac[0] * data.qvel  # each dof's share of the foot's forward velocity
-                spine = -v[spine_dofs].sum() if spine_dofs else 0.0
-                rows[leg].append((com, -v[leg_dofs[leg]].sum(), spine, v[:6].sum() - com, v.sum()))
+                legs, spine = -v[leg_dofs[leg]].sum(), -v[spine_dofs].sum()
+                rows[leg].append((com, legs, spine, v[:6].sum() - com, v.sum()))
     print(f"{args.policy} at {args.vx} m/s, {args.trials} robots, last 3 s; means over stance samples (m/s)")
     for leg in spec.LEGS:
         a = np.array(rows[leg])
