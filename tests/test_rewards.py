@@ -257,6 +257,26 @@ def test_yaw_error_l1_keeps_its_slope_where_the_kernel_is_flat():
     assert float(wide[1] - wide[0]) < 0.01
 
 
+def test_forward_error_l1_keeps_its_slope_where_the_gallop_kernel_is_flat():
+    """An 8 m/s command run at 6.28 m/s (the shipped gallop-spine): the gallop kernel (std 0.8)
+    gives exp(-(1.72/0.8)²) = 0.0098 and its slope there is 2 · 1.72 / 0.8² · 0.0098 = 0.053 per
+    m/s, while the L1 penalty drops by exactly 1 per m/s gained; sideways velocity and yaw rate do
+    not enter it."""
+    from scheetah.tasks import make_task
+
+    term = make_task("gallop", "spine").env.rewards["lin_vel_x_error_l1"]
+    assert term.weight == 0.0
+    assert "lin_vel_x_error_l1" in make_task("gallop", "rigid").env.rewards  # both robots have it
+    cmd = torch.tensor([[8.0, 0, 0.0]] * 3)
+    vel = torch.tensor([[6.28, 0, 0], [6.78, 0.5, 0], [9.0, 0, 0]], dtype=torch.float64)
+    s = state(command=cmd, lin_vel_b=vel, ang_vel_b=torch.tensor([[0.0, 0, 2.0]] * 3))
+    assert term.func(s).tolist() == pytest.approx([1.72, 1.22, 1.0])
+    near = torch.tensor([[6.28, 0, 0], [6.275, 0, 0], [6.285, 0, 0]], dtype=torch.float64)
+    kernel = R.track_lin_vel_xy_exp(state(command=cmd.double(), lin_vel_b=near), std=0.8)
+    assert float(kernel[0]) == pytest.approx(math.exp(-((1.72 / 0.8) ** 2)), rel=1e-5)
+    assert float(kernel[2] - kernel[1]) / 0.01 == pytest.approx(2 * 1.72 / 0.64 * 0.0098, rel=0.01)
+
+
 def test_turn_task_bank_term_rewards_leaning_into_the_turn():
     """The turn task's bank term (off until its weight is set): a left turn at 1 m/s and
     g·tan(0.2) = 1.989 rad/s is a coordinated turn banked 0.2 rad; the base rolled 0.2 rad to the

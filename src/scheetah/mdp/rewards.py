@@ -41,6 +41,16 @@ def ang_vel_z_error_l1(s: State) -> torch.Tensor:
     return (s.command[:, 2] - s.ang_vel_b[:, 2]).abs()
 
 
+def lin_vel_x_error_l1(s: State) -> torch.Tensor:
+    """|v*_x - v_x|, m/s: not a paper term, the forward counterpart of ``ang_vel_z_error_l1``. At an
+    8 m/s command the shipped gallop pair's kernel (std 0.8) pays 0.04/s (spine, 6.28 m/s) and
+    0.30/s (rigid, 6.65 m/s) and gains about 0.3/s per m/s more: a policy that far short of its
+    command is hardly paid to run faster. This penalty pays the same for every m/s gained.
+    ``scripts/motor_limits.py``: given stronger legs the rigid's gallop runs faster, the spine's
+    does not: its legs are not pushing at their limits. Used with a negative weight."""
+    return (s.command[:, 0] - s.lin_vel_b[:, 0]).abs()
+
+
 def lin_vel_z_l2(s: State) -> torch.Tensor:
     """Vertical base velocity, squared."""
     return s.lin_vel_b[:, 2].square()

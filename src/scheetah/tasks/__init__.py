@@ -89,7 +89,10 @@ def gallop(robot: str) -> TaskConfig:
     commands = CommandConfig(
         lin_vel_x=(0.0, 8.0), lin_vel_y=(0.0, 0.0), ang_vel_z=(-0.5, 0.5), curriculum=True, ramp=True
     )
-    env = EnvConfig(robot=robot, commands=commands, rewards=run_rewards())
+    rewards = run_rewards()
+    # A linear forward-velocity error penalty (off unless its weight is set): see R.lin_vel_x_error_l1.
+    rewards["lin_vel_x_error_l1"] = R.RewardTerm(R.lin_vel_x_error_l1, 0.0)
+    env = EnvConfig(robot=robot, commands=commands, rewards=rewards)
     return TaskConfig(task="gallop", env=env)
 
 
