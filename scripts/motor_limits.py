@@ -23,9 +23,10 @@ Session 23, the shipped gallop pair at an 8 m/s command (speed m/s, stride Hz):
 The rigid twin runs into both leg limits (its legs are the whole engine); the spine gallop does not
 use stronger legs at all, gains a little from a stronger spine (whose pitch joint is on its
 torque-speed line 29 % of the time, delivering 93 W of the 347 W of positive power) and strides at
-6.3-6.5 Hz, just above the free-floating pitch mode of 5.4 Hz set by the release's spine gains
-(Kp 150, Kd 3); the rigid strides at 8.3 Hz. Session 21's transplant of the rigid's 8.3 Hz gait
-onto the spine robot fell to 6.2 Hz as soon as the spine was let go.
+6.3-6.5 Hz, just above the free-floating pitch joint's damped ringing, 5.45 Hz by ``--mode``'s
+zero crossings with the release's spine gains (Kp 150, Kd 3; session 21's undamped estimate from
+the joint's effective inertia: 7.2 Hz); the rigid strides at 8.3 Hz. Session 21's transplant of
+the rigid's 8.3 Hz gait onto the spine robot fell to 6.2 Hz as soon as the spine was let go.
 """
 
 from __future__ import annotations
