@@ -12,7 +12,8 @@ mode (no gravity, every motor holding its joint at the default pose, the pitch j
 
     .venv/bin/python scripts/motor_limits.py policies/gallop-spine --vx 8 --power --mode
 
-Session 23, the shipped gallop pair at an 8 m/s command (speed m/s, stride Hz):
+Session 23, the session-16 gallop pair (stage 7's 200, the rigid's 3,054; git history) at an 8 m/s
+command (speed m/s, stride Hz):
 
     limit raised               spine        rigid
     none                       6.28, 6.27   6.65, 8.29

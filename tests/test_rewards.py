@@ -258,7 +258,7 @@ def test_yaw_error_l1_keeps_its_slope_where_the_kernel_is_flat():
 
 
 def test_forward_error_l1_keeps_its_slope_where_the_gallop_kernel_is_flat():
-    """An 8 m/s command run at 6.28 m/s (the shipped gallop-spine): the gallop kernel (std 0.8)
+    """An 8 m/s command run at 6.28 m/s (the session-16 gallop-spine): the gallop kernel (std 0.8)
     gives exp(-(1.72/0.8)²) = 0.0098 and its slope there is 2 · 1.72 / 0.8² · 0.0098 = 0.053 per
     m/s, while the L1 penalty drops by exactly 1 per m/s gained; sideways velocity and yaw rate do
     not enter it."""

@@ -43,7 +43,7 @@ def ang_vel_z_error_l1(s: State) -> torch.Tensor:
 
 def lin_vel_x_error_l1(s: State) -> torch.Tensor:
     """|v*_x - v_x|, m/s: not a paper term, the forward counterpart of ``ang_vel_z_error_l1``. At an
-    8 m/s command the shipped gallop pair's kernel (std 0.8) pays 0.04/s (spine, 6.28 m/s) and
+    8 m/s command the session-16 gallop pair's kernel (std 0.8) pays 0.04/s (spine, 6.28 m/s) and
     0.30/s (rigid, 6.65 m/s) and gains about 0.3/s per m/s more: a policy that far short of its
     command is hardly paid to run faster. This penalty pays the same for every m/s gained.
     ``scripts/motor_limits.py``: given stronger legs the rigid's gallop runs faster, the spine's
