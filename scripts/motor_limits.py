@@ -41,6 +41,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from scheetah.eval.motors import available_torque
 from scheetah.robot import build, spec
 
 
@@ -125,8 +126,8 @@ def _power(names: list[str], qd: np.ndarray, tau: np.ndarray) -> None:
     for group, idx in groups.items():
         motor = BASE_SPINE if group in spec.SPINE_JOINTS else BASE_LEG
         w, t = qd[..., idx], tau[..., idx]
-        line = motor.stall_torque * np.clip(1.0 - np.abs(w) / motor.no_load_speed, 0.0, 1.0)
-        on_line = (np.abs(t) >= 0.95 * line) & (np.sign(t) == np.sign(w))
+        # driving samples only: braking, the line allows the stall torque at any speed
+        on_line = (np.abs(t) >= 0.95 * available_torque(t, w, motor)) & (np.sign(t) == np.sign(w))
         p = t * w
         pos, neg = np.clip(p, 0, None).sum(-1).mean(), np.clip(p, None, 0).sum(-1).mean()
         speed, p95, torque = np.abs(w).mean(), np.percentile(np.abs(w), 95), np.abs(t).mean()
