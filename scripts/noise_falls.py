@@ -6,13 +6,15 @@ curriculum back by falling under its own exploration noise. This builds the run'
 (its randomisation included) with every robot commanded one fixed forward speed, drives it for
 10 s with the checkpoint's mean action and then with actions drawn from its Gaussian, and prints
 the falls (illegal-contact or diverged terminations) per robot-minute. ``--spine-noise S`` scales
-the spine joints' noise std by S, to tell the spine's own noise from the legs'.
+the spine joints' noise std by S, to tell the spine's own noise from the legs'. (Its sibling
+``exploration_noise.py`` measures what the noise costs yaw tracking, in the evaluation env.)
 
     .venv/bin/python scripts/noise_falls.py training/gallop-spine-20261217-093540 \
         training/gallop-spine-20261217-093540/model_415.pt --vx 2.4
 
 Session 26 (256 robots, 2.4 m/s, falls per robot-minute, mean / noisy): S's spine 415 0.12 / 1.08
-(its spine noise at a quarter: 0.12 / 0.91); S's rigid 430 0.00 / 0.31.
+(its spine noise at a quarter: 0.12 / 0.91, and 0.84 with the same std rounded one ulp apart: the
+noisy figures carry about ±0.05 of sampling spread); S's rigid 430 0.00 / 0.31.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
+import math
 from pathlib import Path
 
 import torch
@@ -62,11 +65,15 @@ def main() -> None:
     policy = runner.alg.get_policy()
     with torch.no_grad():
         for name, p in policy.named_parameters():
-            if "std" in name and p.shape[0] == 15:  # spine robot: the last three are the spine joints
-                p[12:] *= args.spine_noise
-            if "std" in name:
-                std = p.exp() if "log" in name else p
-                print("noise std", [round(float(x), 2) for x in std])
+            if "std" not in name:
+                continue
+            is_log = "log" in name  # rsl-rl's noise_std_type "log" stores log(std)
+            if env.num_actions == 15:  # spine robot: the last three actions are the spine joints
+                if is_log:
+                    p[12:] += math.log(args.spine_noise)
+                else:
+                    p[12:] *= args.spine_noise
+            print("noise std", [round(float(x), 2) for x in (p.exp() if is_log else p)])
     steps = int(round(args.seconds / env.dt))
     for stochastic in (False, True):
         rate = falls_per_minute(env, policy, stochastic, steps)
