@@ -16,14 +16,17 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from scheetah import checkpoint
 from scheetah.eval.rollout import eval_env
 from scheetah.policy import Policy
 
 
 def action_std(folder: Path) -> np.ndarray:
     """The Gaussian std of the folder's checkpoint (the policy's exploration noise)."""
-    ckpt = sorted(folder.glob("model_*.pt"))[-1]
-    saved = torch.load(ckpt, map_location="cpu", weights_only=False)
+    ckpt = checkpoint.newest(folder)
+    if ckpt is None:
+        raise SystemExit(f"{folder}: no checkpoint (model_*.pt)")
+    saved = checkpoint.load(ckpt)
     actor = saved.get("actor_state_dict") or saved["model_state_dict"]
     return next(v for k, v in actor.items() if k.endswith("std_param")).numpy()
 

@@ -143,12 +143,12 @@ def test_resume_after_sigkill_loses_at_most_one_save_interval(tmp_path):
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     newest = newest_checkpoint(run)
-    saved = torch.load(newest, weights_only=False)
+    saved = torch.load(newest, weights_only=True)
     assert saved["iter"] >= 4  # at most one save interval (2 iterations) was lost
     resumed = scheetah("train", "gallop", "--resume", str(run), "--no-progress", cwd=tmp_path)
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     assert f"resuming from {newest.name}: iteration {saved['iter'] + 1} of 30" in resumed.stdout
-    final = torch.load(run / "model_29.pt", weights_only=False)
+    final = torch.load(run / "model_29.pt", weights_only=True)
     assert final["iter"] == 29
     # training state continued rather than restarted: the observation normaliser kept counting
     key = next(k for k in saved["actor_state_dict"] if k.endswith("count"))
@@ -310,8 +310,8 @@ def test_warm_start_copies_the_networks_not_the_optimizer(finished_run, tmp_path
     run = tmp_path / run_dir_of(proc.stdout)
     assert json.loads((run / "config.json").read_text())["init_from"] == str(newest_checkpoint(finished_run))
     assert sorted(p.name for p in run.glob("model_*.pt")) == ["model_0.pt"]
-    src = torch.load(newest_checkpoint(finished_run), weights_only=False)["actor_state_dict"]
-    new = torch.load(run / "model_0.pt", weights_only=False)["actor_state_dict"]
+    src = torch.load(newest_checkpoint(finished_run), weights_only=True)["actor_state_dict"]
+    new = torch.load(run / "model_0.pt", weights_only=True)["actor_state_dict"]
     key = next(k for k in src if k.endswith("count"))
     assert int(new[key]) == int(src[key]) + 16 * 8  # 3 source iterations + 1 here, 16 envs x 8 steps
     # the other robot's checkpoint is refused in one line
@@ -324,7 +324,7 @@ def test_warm_start_copies_the_networks_not_the_optimizer(finished_run, tmp_path
 def test_init_optimizer_carries_adams_state_and_learning_rate(finished_run, tmp_path):
     """With init_optimizer=true the new run's optimizer is the source's (its adaptive learning rate
     and Adam step count go on from there); without it Adam starts fresh at ppo.learning_rate."""
-    src = torch.load(newest_checkpoint(finished_run), weights_only=False)
+    src = torch.load(newest_checkpoint(finished_run), weights_only=True)
     src_steps = next(iter(src["optimizer_state_dict"]["state"].values()))["step"]
     runs = {}
     for name, extra in (("carried", ["--set", "init_optimizer=true"]), ("fresh", [])):
@@ -332,7 +332,7 @@ def test_init_optimizer_carries_adams_state_and_learning_rate(finished_run, tmp_
                         "--log-dir", name, *extra, cwd=tmp_path)  # fmt: skip
         assert proc.returncode == 0, proc.stderr[-1500:]
         run = tmp_path / run_dir_of(proc.stdout)
-        runs[name] = torch.load(run / "model_0.pt", weights_only=False)["optimizer_state_dict"]
+        runs[name] = torch.load(run / "model_0.pt", weights_only=True)["optimizer_state_dict"]
     step = {k: next(iter(v["state"].values()))["step"] for k, v in runs.items()}
     updates = step["fresh"]  # one iteration's optimizer steps
     assert updates > 0 and step["carried"] == src_steps + updates
@@ -397,7 +397,7 @@ def test_init_from_rigid_carries_the_rigid_policy_over_to_the_spine(finished_run
     other[:, [i for i, j in enumerate(mapping) if j < 0]] = 5.0  # whatever the spine reads
     assert torch.allclose(spine.alg.get_policy().as_onnx(verbose=False).eval()(other), act_s, atol=1e-6)
     std = spine.alg.get_policy().state_dict()["distribution.std_param"]
-    src = torch.load(newest_checkpoint(rigid_run), weights_only=False)["actor_state_dict"]
+    src = torch.load(newest_checkpoint(rigid_run), weights_only=True)["actor_state_dict"]
     assert torch.allclose(std[:12], src["distribution.std_param"]) and torch.all(std[12:] == 0.3)
 
     # only a spine run takes it, in one line and before anything is written

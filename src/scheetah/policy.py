@@ -7,11 +7,12 @@ from pathlib import Path
 
 import numpy as np
 
+from scheetah.errors import InputError
 from scheetah.mdp import observations as obs_layout
 from scheetah.robot import spec
 
 
-class PolicyError(Exception):
+class PolicyError(InputError):
     """The folder is not a usable policy for the request: one line for the user."""
 
 

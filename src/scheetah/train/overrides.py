@@ -5,7 +5,26 @@ from __future__ import annotations
 import dataclasses
 import inspect
 
+from scheetah.errors import InputError
 from scheetah.mdp.rewards import RewardTerm
+
+
+class SetError(InputError, ValueError):
+    """A ``--set`` that names no field or gives a value of the wrong kind."""
+
+
+def set_field(obj, name: str, value, flag: str) -> None:
+    """Set one field of a config dataclass from a command-line option, checked as construction
+    checks it; a refused value leaves the old one in place and names ``flag``."""
+    from scheetah import checks
+
+    old = getattr(obj, name)
+    setattr(obj, name, value)
+    try:
+        checks.check_field(obj, name)
+    except checks.ConfigError as exc:
+        setattr(obj, name, old)
+        raise checks.ConfigError(f"{flag} {value!r}: {exc.why}") from None
 
 
 def _parse(text: str, like):
@@ -43,7 +62,7 @@ def apply(cfg, assignment: str) -> None:
     """Set one field: ``env.commands.lin_vel_x=0,4``, ``ppo.learning_rate=5e-4``,
     ``env.rewards.gallop_gait.weight=2``, ``env.rewards.feet_air_time.params.threshold=0.1``."""
     if "=" not in assignment:
-        raise ValueError(f"--set {assignment!r}: expected KEY=VALUE")
+        raise SetError(f"--set {assignment!r}: expected KEY=VALUE")
     key, text = assignment.split("=", 1)
     parts = key.strip().split(".")
     obj = cfg
@@ -51,27 +70,27 @@ def apply(cfg, assignment: str) -> None:
     for i, part in enumerate(parts[:-1]):
         if isinstance(obj, dict):
             if part not in obj:
-                raise ValueError(
+                raise SetError(
                     f"--set {key}: no {part!r} in {'.'.join(parts[:i]) or 'config'} ({', '.join(obj)})"
                 )
             obj = obj[part]
         elif dataclasses.is_dataclass(obj) or isinstance(obj, RewardTerm):
             if not hasattr(obj, part):
-                raise ValueError(f"--set {key}: no field {part!r} in {'.'.join(parts[:i]) or 'config'}")
+                raise SetError(f"--set {key}: no field {part!r} in {'.'.join(parts[:i]) or 'config'}")
             term = obj if isinstance(obj, RewardTerm) and part == "params" else None
             obj = getattr(obj, part)
         else:
-            raise ValueError(f"--set {key}: {'.'.join(parts[: i + 1])} has no fields")
+            raise SetError(f"--set {key}: {'.'.join(parts[: i + 1])} has no fields")
     last = parts[-1]
     try:
         if isinstance(obj, dict):
             known = obj if term is None else {**_keywords(term.func), **obj}
             if last not in known:
-                raise ValueError(f"--set {key}: no {last!r} ({', '.join(known) or 'empty'})")
+                raise SetError(f"--set {key}: no {last!r} ({', '.join(known) or 'empty'})")
             obj[last] = _parse(text, known[last])
         elif isinstance(obj, RewardTerm):
             if last != "weight":
-                raise ValueError(f"--set {key}: a reward term has 'weight' and 'params.<name>'")
+                raise SetError(f"--set {key}: a reward term has 'weight' and 'params.<name>'")
             object.__setattr__(obj, "weight", float(text))
         elif dataclasses.is_dataclass(obj) and hasattr(obj, last):
             types = {f.name: str(f.type) for f in dataclasses.fields(obj)}
@@ -80,8 +99,8 @@ def apply(cfg, assignment: str) -> None:
             else:
                 setattr(obj, last, _parse(text, getattr(obj, last)))
         else:
-            raise ValueError(f"--set {key}: no field {last!r}")
+            raise SetError(f"--set {key}: no field {last!r}")
     except ValueError as exc:
         if str(exc).startswith("--set"):
             raise
-        raise ValueError(f"--set {key}: {exc}") from None
+        raise SetError(f"--set {key}: {exc}") from None

@@ -17,12 +17,15 @@ import os
 import re
 import signal
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import torch
 from rsl_rl.runners import OnPolicyRunner
 
+from scheetah import checkpoint
 from scheetah.envs.locomotion import LocomotionEnv
+from scheetah.errors import InputError
 from scheetah.mdp import observations as obs_layout
 from scheetah.mdp import rewards as R
 from scheetah.robot import spec
@@ -32,7 +35,7 @@ from scheetah.train.ppo import PPOConfig, train_cfg
 CHECKPOINT = re.compile(r"model_(\d+)\.pt$")
 
 
-class TrainError(Exception):
+class TrainError(InputError):
     """A problem with the user's input (bad run directory, wrong checkpoint): one line, exit 2."""
 
 
@@ -169,17 +172,22 @@ class Runner(OnPolicyRunner):
         saved = self.alg.save()
         saved["iter"] = self.current_learning_iteration
         saved["infos"] = {**(infos or {}), **self.training_state()}
-        tmp = f"{path}.tmp{os.getpid()}"
-        torch.save(saved, tmp)
-        os.replace(tmp, path)  # a crash mid-write never leaves a truncated checkpoint
+        checkpoint.save(saved, path)  # a crash mid-write never leaves a truncated checkpoint
 
-    def restore(self, path: Path) -> None:
+    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location=None) -> dict:
+        """rsl-rl's entry point, reading the file as :func:`scheetah.checkpoint.load` does (never
+        running code from it)."""
+        loaded = checkpoint.load(path, map_location or self.device)
+        if self.alg.load(loaded, load_cfg, strict):
+            self.current_learning_iteration = loaded["iter"]
+        return loaded.get("infos") or {}
+
+    def restore(self, path: Path, loaded: dict | None = None) -> None:
+        """Continue from checkpoint ``path`` (``loaded``: its contents, if already read)."""
         env: LocomotionEnv = self.env  # type: ignore[assignment]
-        try:
-            loaded = torch.load(str(path), weights_only=False, map_location=self.device)
-            infos = loaded.get("infos") or {}
-        except Exception as exc:  # noqa: BLE001 - any unreadable file is the user's bad input
-            raise TrainError(f"cannot read checkpoint {path}: {type(exc).__name__}") from None
+        if loaded is None:
+            loaded = checkpoint.load(path, self.device)
+        infos = loaded.get("infos") or {}
         if infos.get("robot") not in (None, env.cfg.robot):
             raise TrainError(f"checkpoint {path} is for --robot {infos['robot']}, not {env.cfg.robot}")
         try:
@@ -203,8 +211,8 @@ class Runner(OnPolicyRunner):
 
 
 def newest_checkpoint(run_dir: Path) -> Path | None:
-    found = [(int(m.group(1)), p) for p in run_dir.glob("model_*.pt") if (m := CHECKPOINT.search(p.name))]
-    return max(found)[1] if found else None
+    """The highest-numbered checkpoint of a run directory."""
+    return checkpoint.newest(run_dir)
 
 
 # --- export ---------------------------------------------------------------------------------------
@@ -304,10 +312,10 @@ def load_init(path: Path, robot: str, flag: str = "--init-from") -> tuple[Path, 
             raise TrainError(f"{flag} {path}: no checkpoint (model_*.pt) in it")
         path = found
     try:
-        loaded = torch.load(str(path), weights_only=False, map_location="cpu")
-        infos = loaded.get("infos") or {}
-    except Exception as exc:  # noqa: BLE001 - the user's file
-        raise TrainError(f"{flag} {path}: cannot read it ({type(exc).__name__})") from None
+        loaded = checkpoint.load(path)
+    except checkpoint.CheckpointError as exc:
+        raise TrainError(f"{flag} {exc}") from None
+    infos = loaded.get("infos") or {}
     if infos.get("robot") not in (None, robot):
         raise TrainError(f"{flag} {path} is a checkpoint of --robot {infos['robot']}, not {robot}")
     return path, loaded
@@ -337,11 +345,16 @@ def warm_start(runner: Runner, path: Path, cfg: TaskConfig | None = None) -> Non
 # --- the loop -------------------------------------------------------------------------------------
 
 
-def train(cfg: TaskConfig, run_dir: Path, resume: bool = False, show_progress: bool = True) -> Path:
-    """Train ``cfg`` into ``run_dir`` (resuming its newest checkpoint if asked); returns the
-    exported policy's folder."""
-    from tqdm import tqdm
-
+def train(
+    cfg: TaskConfig,
+    run_dir: Path,
+    resume: bool = False,
+    show_progress: bool = True,
+    on_ready: Callable[[], None] | None = None,
+) -> Path:
+    """Train ``cfg`` into ``run_dir`` (resuming its newest readable checkpoint if asked); returns
+    the exported policy's folder. ``on_ready`` is called once every check has passed and the run
+    is about to learn (the command line records itself there, so a refused command leaves no trace)."""
     rank = int(os.getenv("RANK", "0"))
     world = int(os.getenv("WORLD_SIZE", "1"))
     if world > 1:
@@ -350,22 +363,62 @@ def train(cfg: TaskConfig, run_dir: Path, resume: bool = False, show_progress: b
     torch.set_num_threads(max(1, (cfg.env.threads or len(os.sched_getaffinity(0))) // world))
     env = LocomotionEnv(cfg.env)
     runner = Runner(env, cfg, log_dir=str(run_dir) if rank == 0 else None)
-    start = 0
+    start = _start(runner, cfg, run_dir, resume, rank)
+    if cfg.iterations <= start:
+        raise TrainError(
+            f"--iterations {cfg.iterations}: {run_dir} has done {start} iterations already; "
+            "give more to train further"
+        )
+    if on_ready is not None:
+        on_ready()
+    if start > 0:
+        _purge_tensorboard_from(runner, start)
+    return _learn(runner, env, cfg, run_dir, start, show_progress, rank, world)
+
+
+def _start(runner: Runner, cfg: TaskConfig, run_dir: Path, resume: bool, rank: int) -> int:
+    """Restore or warm-start ``runner``; the first iteration still to train."""
     if resume:
-        ckpt = newest_checkpoint(run_dir)
-        if ckpt is None:
-            raise TrainError(f"--resume {run_dir}: no checkpoint (model_*.pt) in it")
-        runner.restore(ckpt)
-        start = runner.current_learning_iteration
-        if rank == 0:
-            print(f"resuming from {ckpt.name}: iteration {start} of {cfg.iterations}", flush=True)
-    elif cfg.init_from:
+        say = print if rank == 0 else (lambda *_a, **_k: None)
+        found = checkpoint.newest_readable(run_dir, warn=lambda msg: say(msg, flush=True))
+        if found is None:
+            say(f"{run_dir}: no readable checkpoint yet; training from iteration 0 with its config.json")
+            return 0
+        path, loaded = found
+        runner.restore(path, loaded)
+        say(f"resuming from {path.name}: iteration {runner.current_learning_iteration} of {cfg.iterations}")
+        return runner.current_learning_iteration
+    if cfg.init_from:
         warm_start(runner, Path(cfg.init_from), cfg)
         if rank == 0:
             print(f"networks start from {cfg.init_from}", flush=True)
+    return 0
+
+
+def _purge_tensorboard_from(runner: Runner, start: int) -> None:
+    """Redone iterations replace what an interrupted run logged for them (TensorBoard's
+    ``purge_step``) instead of appearing twice."""
+    logger = runner.logger
+    original = logger.init_logging_writer
+
+    def init_logging_writer() -> None:
+        original()
+        from torch.utils.tensorboard import SummaryWriter
+
+        if isinstance(logger.writer, SummaryWriter):
+            logger.writer.close()
+            logger.writer = SummaryWriter(log_dir=logger.log_dir, flush_secs=10, purge_step=start)
+
+    logger.init_logging_writer = init_logging_writer  # type: ignore[method-assign]
+
+
+def _learn(
+    runner: Runner, env: LocomotionEnv, cfg: TaskConfig, run_dir: Path, start: int, show_progress: bool,
+    rank: int, world: int,
+) -> Path:  # fmt: skip
+    from tqdm import tqdm
+
     remaining = cfg.iterations - start
-    if remaining <= 0:
-        return export(runner, run_dir / "exported", ckpt.name if resume else None)
     env.set_iteration(start)
 
     bar = tqdm(

@@ -1,0 +1,1 @@
+"""The subcommands of ``scheetah``: each module adds its parsers and the functions they call."""

@@ -1,0 +1,174 @@
+"""``scheetah render``, ``bench``, ``play`` and ``model``: the robot and the engine, no training."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from scheetah.commands.train import _write_atomic
+from scheetah.config import add_config_args, config_from_args
+from scheetah.errors import UserError
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    from scheetah.render import RenderConfig, render
+
+    cfg = config_from_args(RenderConfig, args)
+    if cfg.width <= 0 or cfg.height <= 0 or cfg.fps <= 0 or cfg.strip_frames <= 0:
+        raise UserError("--width, --height, --fps and --strip-frames must be positive")
+    if cfg.stand_seconds <= 0 or cfg.drop_seconds <= 0:
+        raise UserError("--stand-seconds and --drop-seconds must be positive")
+    paths = render(cfg)
+    for kind, path in paths.items():
+        print(f"{kind:>6}: {path}")
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from scheetah import bench
+
+    cfg = config_from_args(bench.BenchConfig, args)
+    if cfg.num_envs < 1 or cfg.seconds <= 0 or cfg.naive_envs < 1 or cfg.train_iterations < 0:
+        raise UserError("--num-envs, --seconds and --naive-envs must be positive, --train-iterations >= 0")
+    try:
+        hidden = [int(h) for h in cfg.hidden_dims.split(",")]
+    except ValueError:
+        raise UserError(f"--hidden-dims must be comma-separated integers, got {cfg.hidden_dims!r}") from None
+    if not hidden or min(hidden) < 1:
+        raise UserError("--hidden-dims must be positive integers")
+    result = bench.run(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    print(bench.table(result))
+    if args.json:
+        bench.write_json(result, args.json)
+        print(f"json: {args.json}")
+    return 0
+
+
+def cmd_play(args: argparse.Namespace) -> int:
+    from scheetah.play import PlayConfig, has_display, interactive, record
+    from scheetah.policy import PolicyError
+
+    cfg = config_from_args(PlayConfig, args)
+    if cfg.seconds <= 0:
+        raise UserError("--seconds must be positive")
+    try:
+        if has_display() and not cfg.record:
+            print(f"viewer closed after {interactive(cfg)} control steps", flush=True)
+            sys.stderr.flush()
+            # GLFW, Mesa and the physics thread pool can crash while the interpreter tears them down
+            # (seen under Xvfb: a segfault or a mutex assertion after the viewer closed): nothing is
+            # left to save, so leave without the teardown
+            os._exit(0)
+        else:
+            print(f"video: {record(cfg)}")
+    except PolicyError as exc:
+        raise UserError(str(exc)) from None
+    return 0
+
+
+def cmd_model_export(args: argparse.Namespace) -> int:
+    from scheetah.robot import robot_urdf, scene_mjcf
+
+    text = scene_mjcf(args.robot) if args.format == "mjcf" else robot_urdf(args.robot)
+    out = Path(args.out)
+    if out.is_dir():
+        raise UserError(f"--out {out} is a directory; give a file name")
+    _write_atomic(out, text)
+    print(out)
+    return 0
+
+
+def cmd_model_write(args: argparse.Namespace) -> int:
+    from scheetah.robot.files import write_model_files
+
+    for path in write_model_files(Path(args.dir)):
+        print(path)
+    return 0
+
+
+def cmd_model_info(args: argparse.Namespace) -> int:
+    import mujoco
+
+    from scheetah.robot import load_model
+
+    model = load_model(args.robot)
+    info = {
+        "robot": args.robot,
+        "total_mass": round(float(sum(model.body_mass)), 4),
+        "actuated_joints": [model.actuator(i).name for i in range(model.nu)],
+        "bodies": [model.body(i).name for i in range(1, model.nbody)],
+        "collision_geoms": [
+            model.geom(i).name for i in range(model.ngeom) if model.geom_contype[i] and model.geom(i).name
+        ],
+        "timestep": float(model.opt.timestep),
+        "mujoco": mujoco.__version__,
+    }
+    print(json.dumps(info, indent=2))
+    return 0
+
+
+def add_tool_parsers(sub, parser_class) -> None:
+    from scheetah.render import RenderConfig
+    from scheetah.robot.spec import VARIANTS
+
+    render = sub.add_parser(
+        "render",
+        help="film the robot standing, then dropped from 2 m, to an MP4 and a PNG strip (offscreen)",
+        description="Film the robot standing at home, then dropped from --drop-height, offscreen "
+        "with MuJoCo's renderer: writes an MP4, a PNG strip and a still picture into --out.",
+    )
+    add_config_args(render, RenderConfig, choices={"robot": VARIANTS})
+    render.set_defaults(func=cmd_render)
+
+    from scheetah.bench import BenchConfig
+
+    bench = sub.add_parser(
+        "bench",
+        help="physics steps/s of the bare engine, the env, a naive loop and PPO training, in one run",
+        description="Measure, on one model, num_envs and thread count: ceiling (bare mujoco.rollout / "
+        "mujoco.batch), env (the full environment step), naive (a Python loop of mj_step), train (whole "
+        "PPO iterations), and their ratios. Prints a table; --json writes the numbers.",
+    )
+    add_config_args(bench, BenchConfig, choices={"robot": VARIANTS})
+    bench.add_argument("--json", metavar="FILE", help="also write the results as flat JSON")
+    bench.set_defaults(func=cmd_bench)
+
+    from scheetah.play import PlayConfig
+
+    play = sub.add_parser(
+        "play",
+        help="drive a policy: the viewer and the keyboard with a display, a video without one",
+        description="Drive a policy. With a display: MuJoCo's viewer, arrow keys change speed and turn, "
+        "space stops. Without a display (or with --record): a video of the commanded run in --out.",
+    )
+    add_config_args(play, PlayConfig)
+    play.set_defaults(func=cmd_play)
+
+    model = sub.add_parser("model", help="the robot model: export it, write its files, describe it")
+    msub = model.add_subparsers(dest="model_command", required=True, parser_class=parser_class)
+    export = msub.add_parser(
+        "export",
+        help="write one standalone MJCF or URDF file of a robot variant",
+        description="Write one standalone file: MJCF (robot on a floor, loads with "
+        "mujoco.MjModel.from_xml_path) or URDF (loads with pybullet.loadURDF).",
+    )
+    export.add_argument("--robot", choices=VARIANTS, default="spine", help="robot variant (default: spine)")
+    export.add_argument(
+        "--format", choices=("mjcf", "urdf"), default="mjcf", help="file format (default: mjcf)"
+    )
+    export.add_argument("--out", required=True, help="file to write")
+    export.set_defaults(func=cmd_model_export)
+
+    write = msub.add_parser(
+        "write",
+        help="regenerate the committed model folders (robot.xml, scene.xml, robot.urdf per variant)",
+    )
+    write.add_argument("--dir", default="models", help="where the model folders go (default: models)")
+    write.set_defaults(func=cmd_model_write)
+
+    info = msub.add_parser("info", help="print the compiled model's mass, joints and bodies as JSON")
+    info.add_argument("--robot", choices=VARIANTS, default="spine", help="robot variant (default: spine)")
+    info.set_defaults(func=cmd_model_info)
