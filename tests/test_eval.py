@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import torch
 
+from scheetah.checks import ConfigError
 from scheetah.policy import Policy, PolicyError
 from scheetah.tasks import make_task
 
@@ -324,7 +325,9 @@ def test_figure8_pursuit_gain_asks_an_arc_its_own_yaw_rate():
     assert pursuit_gain(cfg, 2.0) == pytest.approx(8.0)
     assert pursuit_gain(cfg, 2.0) * error[0] == pytest.approx(-2.0, rel=0.03)  # right turn: negative
     assert pursuit_gain(Figure8Config(gain=3.0), 2.0) * error[0] == pytest.approx(-0.75, rel=0.03)
-    assert Figure8Config(gain=-1.0).problem() and Figure8Config(lookahead=0.0).problem()
+    for bad in ({"gain": -1.0}, {"lookahead": 0.0}):
+        with pytest.raises(ConfigError):
+            Figure8Config(**bad)
 
 
 def test_figure8_on_the_zero_policy_never_finishes(zero_policy, tmp_path):
@@ -447,7 +450,8 @@ def test_moving_turn_must_keep_its_forward_command():
     assert tracks_forward(forward, 1.0, TurnConfig(forward_tolerance=-1.0)).all()
     half = TurnConfig(forward_tolerance=0.5)
     assert tracks_forward(forward, 2.0, half).tolist() == [False, True, False, False]
-    assert "must be a number" in TurnConfig(forward_tolerance=float("nan")).problem()
+    with pytest.raises(ConfigError, match="forward_tolerance nan: must be a finite number"):
+        TurnConfig(forward_tolerance=float("nan"))
 
 
 def test_righting_writes_its_plot_traces_and_video(zero_policy, tmp_path):
@@ -599,7 +603,8 @@ def test_turn_right_commands_negative_yaw_rates(zero_policy, tmp_path, monkeypat
     result = turn.evaluate(cfg)
     assert asked and all(wz < 0 for wz in asked) and asked[0] == -1.0
     assert result["direction"] == "right" and result["in_place"] == 0.0
-    assert "choose left or right" in turn.TurnConfig(direction="up").problem()
+    with pytest.raises(ConfigError, match="direction 'up'"):
+        turn.TurnConfig(direction="up")
 
 
 def test_the_eval_floor_friction_is_the_one_asked_for(zero_policy):
@@ -621,7 +626,8 @@ def test_the_eval_floor_friction_is_the_one_asked_for(zero_policy):
 
     assert shoved(0.2) == pytest.approx(1.0 - 0.2 * 9.81 * 0.2, abs=0.05)
     assert shoved(1.0) < 0.5
-    assert "friction coefficient" in TurnConfig(friction=0.0).problem()
+    with pytest.raises(ConfigError, match="friction 0.0"):
+        TurnConfig(friction=0.0)
 
 
 def test_a_batch_of_commands_runs_as_each_command_alone():

@@ -219,13 +219,15 @@ def test_bad_input_one_line_exit_2_nothing_overwritten(finished_run, tmp_path):
     # a resumed run keeps its config: flags that would change it are refused by name
     assert "--num-envs" in check("train", "gallop", "--resume", str(finished_run), "--num-envs", "8")
     assert "--seed" in check("train", "gallop", "--resume", str(finished_run), "--seed", "0")  # 0 is a value
-    # a corrupt checkpoint: refused, and left as it was
+    # no checkpoint readable: refused, and every one left as it was
     broken = tmp_path / "broken"
     shutil.copytree(finished_run, broken)
-    newest = newest_checkpoint(broken)
-    newest.write_bytes(b"not a checkpoint")
-    assert "cannot read checkpoint" in check("train", "gallop", "--resume", str(broken), "--iterations", "9")
-    assert newest.read_bytes() == b"not a checkpoint"
+    for path in broken.glob("model_*.pt"):
+        path.write_bytes(b"not a checkpoint")
+    assert "none of its checkpoints is readable" in check(
+        "train", "gallop", "--resume", str(broken), "--iterations", "9"
+    )
+    assert {p.read_bytes() for p in broken.glob("model_*.pt")} == {b"not a checkpoint"}
     assert not (tmp_path / "runs").exists()  # refused runs created nothing
 
 

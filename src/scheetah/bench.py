@@ -16,10 +16,23 @@ import mujoco
 import numpy as np
 import torch
 
+from scheetah import checks as C
+from scheetah.robot import spec
+
 
 @dataclass
-class BenchConfig:
+class BenchConfig(C.Checked):
     """What ``scheetah bench`` measures."""
+
+    RULES = {
+        "robot": C.one_of(*spec.VARIANTS),
+        "num_envs": C.at_least(1),
+        "threads": C.non_negative,
+        "seconds": C.positive,
+        "naive_envs": C.at_least(1),
+        "train_iterations": C.non_negative,
+        "hidden_dims": C.listed(int, C.at_least(1)),
+    }
 
     robot: str = "spine"
     """Robot variant: spine or rigid."""

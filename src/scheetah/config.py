@@ -10,6 +10,8 @@ import inspect
 import textwrap
 from typing import Any
 
+from scheetah.checks import ConfigError
+
 
 @functools.cache
 def field_docs(cls: type) -> dict[str, str]:
@@ -62,7 +64,13 @@ def add_config_args(
 
 
 def config_from_args(cls: type, args: argparse.Namespace, **overrides: Any):
-    """Build ``cls`` from parsed options (fields absent from ``args`` keep their defaults)."""
+    """Build ``cls`` from parsed options (fields absent from ``args`` keep their defaults); a value
+    its checks refuse raises a :class:`ConfigError` naming the option (``--seconds nan: ...``)."""
     values = {f.name: getattr(args, f.name) for f in dataclasses.fields(cls) if hasattr(args, f.name)}
     values.update(overrides)
-    return cls(**values)
+    try:
+        return cls(**values)
+    except ConfigError as exc:
+        if exc.field not in values or exc.field in overrides:  # not the user's option: its own name
+            raise
+        raise ConfigError("--" + exc.field.replace("_", "-"), exc.value, exc.why) from None

@@ -10,10 +10,19 @@ from pathlib import Path
 
 import numpy as np
 
+from scheetah import checks as C
+from scheetah.robot import spec
+
 
 @dataclass
-class PlayConfig:
+class PlayConfig(C.Checked):
     """Watch a policy."""
+
+    RULES = {
+        "robot": C.one_of("", *spec.VARIANTS),
+        "seconds": C.positive,
+        "viewer_seconds": C.non_negative,
+    }
 
     policy: str = ""
     """Policy folder (policy.onnx + policy.json) or a run directory; empty: the shipped

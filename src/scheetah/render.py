@@ -13,12 +13,24 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco  # noqa: E402
 
+from scheetah import checks as C  # noqa: E402
 from scheetah.robot import build, spec  # noqa: E402
 
 
 @dataclass
-class RenderConfig:
+class RenderConfig(C.Checked):
     """What ``scheetah render`` films: the robot standing at ``home``, then dropped."""
+
+    RULES = {
+        "robot": C.one_of(*spec.VARIANTS),
+        "stand_seconds": C.positive,
+        "drop_height": C.positive,
+        "drop_seconds": C.positive,
+        "width": C.at_least(1),
+        "height": C.at_least(1),
+        "fps": C.at_least(1),
+        "strip_frames": C.at_least(1),
+    }
 
     robot: str = "spine"
     """Robot variant: spine or rigid."""
@@ -101,18 +113,21 @@ def render(cfg: RenderConfig) -> dict[str, Path]:
     spec.check_variant(cfg.robot)
     import imageio.v3 as iio
 
-    out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
-    model = build.load_model(cfg.robot)
-    with mujoco.Renderer(model, cfg.height, cfg.width) as renderer:
-        stand, _ = simulate_frames(model, renderer, spec.HOME_HEIGHT, cfg.stand_seconds, cfg.fps)
-        drop, _ = simulate_frames(model, renderer, cfg.drop_height, cfg.drop_seconds, cfg.fps, follow=True)
-    frames = stand + drop
+    from scheetah.checks import writable_dir, writable_file
+
+    out = writable_dir(cfg.out)  # before filming: a bad --out costs a second, not the whole film
     paths = {
         "video": out / f"{cfg.robot}_stand_drop.mp4",
         "strip": out / f"{cfg.robot}_stand_drop_strip.png",
         "still": out / f"{cfg.robot}.png",
     }
+    for path in paths.values():
+        writable_file(path)
+    model = build.load_model(cfg.robot)
+    with mujoco.Renderer(model, cfg.height, cfg.width) as renderer:
+        stand, _ = simulate_frames(model, renderer, spec.HOME_HEIGHT, cfg.stand_seconds, cfg.fps)
+        drop, _ = simulate_frames(model, renderer, cfg.drop_height, cfg.drop_seconds, cfg.fps, follow=True)
+    frames = stand + drop
     iio.imwrite(
         paths["video"], np.stack(frames), plugin="FFMPEG", fps=cfg.fps, codec="libx264", macro_block_size=1
     )

@@ -30,10 +30,12 @@ def _experiment(name: str):
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
+    from scheetah.eval import out_folder
     from scheetah.policy import PolicyError
 
     module, cls, keys = _experiment(args.experiment)
     cfg = config_from_args(cls, args)
+    out_folder(cfg.out, module.OUTPUTS)  # before the experiment, which writes its results last
     if (problem := cfg.problem()) is not None:
         raise UserError(problem)
     from scheetah.eval.progress import Bar
@@ -48,12 +50,12 @@ def cmd_eval(args: argparse.Namespace) -> int:
 
 
 def cmd_eval_all(args: argparse.Namespace) -> int:
-    from scheetah.eval.report import AllConfig, run_all
+    from scheetah.eval import out_folder
+    from scheetah.eval.report import OUTPUTS, AllConfig, run_all
     from scheetah.policy import PolicyError
 
     cfg = config_from_args(AllConfig, args)
-    if cfg.trials < 0:
-        raise UserError("--trials must be 0 (each experiment's default) or positive")
+    out_folder(cfg.out, OUTPUTS)  # run_all checks each experiment's folder too, once it has planned them
     try:
         path = run_all(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True), bar=True)
     except PolicyError as exc:

@@ -14,13 +14,11 @@ from scheetah.errors import UserError
 
 
 def cmd_render(args: argparse.Namespace) -> int:
+    from scheetah.checks import writable_dir
     from scheetah.render import RenderConfig, render
 
     cfg = config_from_args(RenderConfig, args)
-    if cfg.width <= 0 or cfg.height <= 0 or cfg.fps <= 0 or cfg.strip_frames <= 0:
-        raise UserError("--width, --height, --fps and --strip-frames must be positive")
-    if cfg.stand_seconds <= 0 or cfg.drop_seconds <= 0:
-        raise UserError("--stand-seconds and --drop-seconds must be positive")
+    writable_dir(cfg.out)  # before filming, which writes last
     paths = render(cfg)
     for kind, path in paths.items():
         print(f"{kind:>6}: {path}")
@@ -29,16 +27,11 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     from scheetah import bench
+    from scheetah.checks import writable_file
 
     cfg = config_from_args(bench.BenchConfig, args)
-    if cfg.num_envs < 1 or cfg.seconds <= 0 or cfg.naive_envs < 1 or cfg.train_iterations < 0:
-        raise UserError("--num-envs, --seconds and --naive-envs must be positive, --train-iterations >= 0")
-    try:
-        hidden = [int(h) for h in cfg.hidden_dims.split(",")]
-    except ValueError:
-        raise UserError(f"--hidden-dims must be comma-separated integers, got {cfg.hidden_dims!r}") from None
-    if not hidden or min(hidden) < 1:
-        raise UserError("--hidden-dims must be positive integers")
+    if args.json:
+        writable_file(args.json, "--json")  # before a benchmark of minutes, which writes last
     result = bench.run(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
     print(bench.table(result))
     if args.json:
@@ -48,12 +41,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_play(args: argparse.Namespace) -> int:
+    from scheetah.checks import writable_dir
     from scheetah.play import PlayConfig, has_display, interactive, record
     from scheetah.policy import PolicyError
 
     cfg = config_from_args(PlayConfig, args)
-    if cfg.seconds <= 0:
-        raise UserError("--seconds must be positive")
+    if cfg.record or not has_display():
+        writable_dir(cfg.out)  # before the run the video is made of
     try:
         if has_display() and not cfg.record:
             print(f"viewer closed after {interactive(cfg)} control steps", flush=True)
@@ -70,12 +64,11 @@ def cmd_play(args: argparse.Namespace) -> int:
 
 
 def cmd_model_export(args: argparse.Namespace) -> int:
+    from scheetah.checks import writable_file
     from scheetah.robot import robot_urdf, scene_mjcf
 
+    out = writable_file(args.out, "--out")
     text = scene_mjcf(args.robot) if args.format == "mjcf" else robot_urdf(args.robot)
-    out = Path(args.out)
-    if out.is_dir():
-        raise UserError(f"--out {out} is a directory; give a file name")
     _write_atomic(out, text)
     print(out)
     return 0

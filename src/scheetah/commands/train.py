@@ -22,7 +22,7 @@ def _resumed_config(args: argparse.Namespace):
 
     run_dir = Path(args.resume)
     cfg = load_run_config(run_dir)
-    if args.task != cfg.task or (args.robot and args.robot != cfg.env.robot):
+    if (args.task and args.task != cfg.task) or (args.robot and args.robot != cfg.env.robot):
         raise UserError(
             f"--resume {run_dir} is a {cfg.task} run of --robot {cfg.env.robot}, "
             f"not {args.task} / {args.robot}"
@@ -118,8 +118,19 @@ def _record(run_dir: Path, cfg, rank: int) -> None:
 
 def cmd_train(args: argparse.Namespace) -> int:
     from scheetah.checks import writable_dir
+    from scheetah.commands import recipes
     from scheetah.train.run import config_to_dict, train
 
+    if args.list_recipes:
+        return recipes.list_recipes()
+    if args.recipe or (args.resume and (Path(args.resume) / "recipe.json").is_file()):
+        if args.task:
+            raise UserError(f"give TASK or --recipe, not both (a recipe names its tasks: {args.task})")
+        return recipes.cmd_recipe(args)
+    if args.smoke:
+        raise UserError("--smoke runs a recipe's stages: give --recipe NAME")
+    if not args.task and not args.resume:
+        raise UserError("give a TASK (gallop, turn, righting) or --recipe NAME (see --list-recipes)")
     cfg = train_config(args)
     if args.print_config:
         print(json.dumps(config_to_dict(cfg), indent=2))
@@ -218,7 +229,18 @@ def add_train_parser(sub) -> None:
         "and at the end exported/policy.onnx + exported/policy.json). Any config field can be set with "
         "--set KEY=VALUE (see --print-config for the keys).",
     )
-    train.add_argument("task", choices=tuple(TASKS), help="gallop, turn or righting")
+    train.add_argument("task", nargs="?", choices=tuple(TASKS), help="gallop, turn or righting")
+    train.add_argument(
+        "--recipe", metavar="NAME", help="train a shipped policy from scratch: every stage of recipe NAME"
+    )
+    train.add_argument(
+        "--list-recipes", action="store_true", help="print the recipes, their stages and budgets"
+    )
+    train.add_argument(
+        "--smoke",
+        action="store_true",
+        help="with --recipe: each stage for 2 iterations on 64 robots (a test)",
+    )
     train.add_argument("--robot", choices=VARIANTS, default=None, help="robot variant (default: spine)")
     train.add_argument("--num-envs", type=int, default=None, help="robots simulated together (default: 4096)")
     train.add_argument("--iterations", type=int, default=None, help="PPO iterations in total (task default)")

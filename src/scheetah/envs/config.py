@@ -2,16 +2,34 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
+from scheetah import checks as C
 from scheetah.mdp import rewards as R
 from scheetah.mdp.commands import CommandConfig
 from scheetah.robot import build, spec
 
+PHYSICS_DT_MAX = 0.02
+"""The longest physics step accepted, s (four times the model's 0.005)."""
+ARMATURE_MAX = 1.0
+"""The largest armature accepted, kg·m² (a hundred times the spec's 0.01)."""
+
 
 @dataclass
-class DomainRandConfig:
+class DomainRandConfig(C.Checked):
     """Per-robot randomisation, each part switchable; ranges from robot_lab's defaults."""
+
+    RULES = {
+        "friction_range": C.span(C.positive),
+        "base_mass_range": C.span(),
+        "link_mass_scale": C.span(C.positive),
+        "com_range": C.non_negative,
+        "gain_scale": C.span(C.positive),
+        "push_interval_s": C.span(C.positive),
+        "push_velocity": C.non_negative,
+        "latency_steps": C.span(C.between(0, 10)),
+    }
 
     friction: bool = True
     """Randomise the foot-floor friction coefficient at every reset."""
@@ -39,6 +57,12 @@ class DomainRandConfig:
     """Seconds between pushes of a robot."""
     push_velocity: float = 0.5
     """Half-width of the horizontal velocity change of a push, m/s."""
+    latency: bool = False
+    """Deliver each robot's actions to its motors ``latency_steps`` control steps late (a delay
+    drawn at every reset, per robot; ``envs.latency``). Off: every action acts at once, as in the
+    paper. The policy still observes its own last action, not the delayed one."""
+    latency_steps: tuple[int, int] = (0, 2)
+    """Range of the per-robot action delay, control steps (at 50 Hz, 0-2 is 0-40 ms)."""
 
     @classmethod
     def off(cls) -> DomainRandConfig:
@@ -60,9 +84,42 @@ def default_rewards() -> dict[str, R.RewardTerm]:
     }
 
 
+def _orientation(text: str) -> bool:
+    """``random`` or ``ROLL,PITCH`` in degrees."""
+    if text == "random":
+        return True
+    try:
+        return len(angles := [float(x) for x in text.split(",")]) == 2 and all(map(math.isfinite, angles))
+    except ValueError:
+        return False
+
+
 @dataclass
-class EnvConfig:
+class EnvConfig(C.Checked):
     """The batched locomotion environment."""
+
+    RULES = {
+        "robot": C.one_of(*spec.VARIANTS),
+        "num_envs": C.at_least(1),
+        "threads": C.non_negative,
+        "seed": C.non_negative,
+        "episode_length_s": C.positive,
+        "decimation": C.at_least(1),
+        "physics_dt": C.between(0, PHYSICS_DT_MAX, open_low=True),
+        "armature": C.between(0, ARMATURE_MAX),
+        "action_clip": C.positive,
+        "reset_mode": C.one_of("stand", "fall"),
+        "joint_noise": C.non_negative,
+        "fall_height": C.positive,
+        "fall_orientation": C.that(_orientation, "must be random or ROLL,PITCH in degrees"),
+        "fall_orientation_noise_deg": C.non_negative,
+        "contact_debounce_steps": C.non_negative,
+        "contact_grace_s": C.non_negative,
+        "spine_assist_stiffness": C.non_negative,
+        "spine_assist_iterations": C.non_negative,
+        "hip_action_scale": C.positive,
+        "rewards": C.reward_terms,
+    }
 
     robot: str = "spine"
     """Robot variant: spine (15 actions) or rigid (12 actions)."""
@@ -130,8 +187,8 @@ class EnvConfig:
 
 def physics_problem(physics_dt: float, armature: float | None) -> str | None:
     """What is wrong with a physics step and armature, if anything (one line)."""
-    if not 0 < physics_dt <= 0.02:
-        return f"physics_dt {physics_dt} must be in (0, 0.02] s"
-    if armature is not None and not 0 <= armature <= 1:
-        return f"armature {armature} must be in [0, 1] kg m^2"
+    if not 0 < physics_dt <= PHYSICS_DT_MAX:
+        return f"physics_dt {physics_dt} must be in (0, {PHYSICS_DT_MAX}] s"
+    if armature is not None and not 0 <= armature <= ARMATURE_MAX:
+        return f"armature {armature} must be in [0, {ARMATURE_MAX:g}] kg m^2"
     return None

@@ -16,6 +16,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from scheetah.envs.config import EnvConfig, physics_problem
+from scheetah.envs.latency import ActionDelay
 from scheetah.mdp import observations as obs
 from scheetah.mdp import terminations
 from scheetah.mdp.commands import Curriculum, ramp
@@ -107,6 +108,10 @@ class LocomotionEnv(VecEnv):
         self._last_joint_vel = torch.zeros(n, a)
         self._init_randomization()
         self._init_spine_assist()
+        r = cfg.randomization
+        self.delay = ActionDelay(n, a, r.latency_steps, self.generator) if r.latency else None
+        self.jumping = torch.zeros(n, dtype=torch.bool)
+        """Robots whose current target was given at once (``commands.jump_fraction``)."""
         self._last_rec = np.zeros((n, cfg.decimation, self.sim.model.nsensordata))
         self._reset_envs(torch.arange(n))
         self.state = self._read_state(self._last_rec, fresh=torch.ones(n, dtype=torch.bool))
@@ -122,8 +127,9 @@ class LocomotionEnv(VecEnv):
         actions = actions.clamp(-self.cfg.action_clip, self.cfg.action_clip)
         self.last_action = self.action
         self.action = actions
+        applied = actions if self.delay is None else self.delay.push(actions)
         targets = torch.clamp(
-            self.default_joint_pos + self.action_scale * actions, self.ctrl_lo, self.ctrl_hi
+            self.default_joint_pos + self.action_scale * applied, self.ctrl_lo, self.ctrl_hi
         )
         self._ctrl64[:] = targets.numpy()
         self.sim.ctrl[:] = self._ctrl64
@@ -259,6 +265,7 @@ class LocomotionEnv(VecEnv):
                 self._close_segments(due)
             self.command_target[due] = self._sample_targets(len(due))
             self.command_timer[due] = c.resample_s
+            self._draw_jumps(due)
             if segments:
                 self._open_segments(due)
         target = self.command_target.clone()
@@ -266,7 +273,10 @@ class LocomotionEnv(VecEnv):
         target[:, 2] *= ~waiting
         if c.ramp:
             a_max = torch.stack([self.lin_accel, self.lin_accel, self.yaw_accel], dim=1)
-            self.command[:] = ramp(self.command, target, a_max, self.dt)
+            ramped = ramp(self.command, target, a_max, self.dt)
+            self.command[:] = (
+                torch.where(self.jumping[:, None], target, ramped) if c.jump_fraction else ramped
+            )
         else:
             self.command[:] = target
         if self.cfg.randomization.push:
@@ -277,6 +287,13 @@ class LocomotionEnv(VecEnv):
                 kick = (2 * torch.rand(len(due), 2, generator=self.generator) - 1) * v
                 self.sim.qvel[due.numpy(), :2] += kick.double().numpy()
                 self.push_timer[due] = self._push_interval(len(due))
+
+    def _draw_jumps(self, ids: torch.Tensor) -> None:
+        """Which of these robots' new targets jump instead of ramping (no draw at all when none
+        may: the random stream stays that of a run without jumps)."""
+        if self.cfg.commands.jump_fraction > 0:
+            draw = torch.rand(len(ids), generator=self.generator)
+            self.jumping[ids] = draw < self.cfg.commands.jump_fraction
 
     def _sample_targets(self, k: int) -> torch.Tensor:
         cur = self.curriculum
@@ -371,6 +388,9 @@ class LocomotionEnv(VecEnv):
         c = self.cfg.commands
         self.command_target[ids] = self._sample_targets(k)
         self.command[ids] = 0.0 if c.ramp else self.command_target[ids]
+        self._draw_jumps(ids)
+        if self.delay is not None:
+            self.delay.reset(ids)
         self.command_timer[ids] = c.resample_s
         self.lin_accel[ids] = self._uniform(k, c.lin_accel)
         self.yaw_accel[ids] = self._uniform(k, c.yaw_accel)

@@ -25,8 +25,10 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from scheetah import checks as C
+from scheetah.eval import out_folder
 from scheetah.eval.progress import start
-from scheetah.eval.rollout import eval_env, friction_problem
+from scheetah.eval.rollout import eval_env
 from scheetah.mdp.math import quat_rotate
 from scheetah.policy import Policy, resolve
 from scheetah.robot import spec
@@ -124,8 +126,21 @@ def path_error(xy: np.ndarray) -> float:
 
 
 @dataclass
-class Figure8Config:
+class Figure8Config(C.Checked):
     """The figure-8 experiment."""
+
+    RULES = {
+        "robot": C.one_of("", *spec.VARIANTS),
+        "speeds": C.listed(float, C.positive),
+        "gain": C.that(lambda g: g >= 0, "must be positive, or 0 for pure pursuit's 2 v_x / lookahead"),
+        "lookahead": C.positive,
+        "max_yaw_rate": C.positive,
+        "trials": C.at_least(1),
+        "timeout_s": C.positive,
+        "seed": C.non_negative,
+        "friction": C.between(0, 5, open_low=True),
+        "engine": C.that(lambda e: e == "mujoco", "the figure-8 runs in MuJoCo only, as in the paper"),
+    }
 
     policy: str = ""
     """Policy folder (policy.onnx + policy.json) or a run directory; empty: the shipped
@@ -160,19 +175,7 @@ class Figure8Config:
     """Folder for results.json and figure8.png."""
 
     def problem(self) -> str | None:
-        """What is wrong with these settings, if anything (for a one-line error)."""
-        try:
-            speeds = [float(v) for v in self.speeds.split(",")]
-        except ValueError:
-            return f"--speeds must be comma-separated numbers, got {self.speeds!r}"
-        if self.engine != "mujoco":
-            return f"--engine {self.engine}: the figure-8 runs in MuJoCo only, as in the paper"
-        if (bad := friction_problem(self.friction)) is not None:
-            return bad
-        if not speeds or min(speeds) <= 0 or self.trials < 1 or self.timeout_s <= 0 or self.lookahead <= 0:
-            return "--speeds, --trials, --lookahead and --timeout-s must be positive"
-        if self.gain < 0:
-            return "--gain must be positive, or 0 for pure pursuit's 2 v_x / lookahead"
+        """What is wrong with these settings beyond their values (construction checks those)."""
         return None
 
 
@@ -275,8 +278,13 @@ def laps(policy: Policy, cfg: Figure8Config, speeds: list[float], tick=None) -> 
     return out
 
 
+OUTPUTS = ("results.json", "figure8.png", "figure8.mp4")
+"""What an evaluation may write into its out folder, checked before it simulates."""
+
+
 def evaluate(cfg: Figure8Config, progress=None) -> dict:
     policy = resolve(cfg.policy, cfg.robot, "turn")
+    out = out_folder(cfg.out, OUTPUTS)
     result: dict = {"policy": str(policy.folder), "robot": policy.robot}
     done: dict[str, dict] = {}
     speeds = [float(v) for v in cfg.speeds.split(",")]
@@ -287,8 +295,6 @@ def evaluate(cfg: Figure8Config, progress=None) -> dict:
         bar(f"v_x {vx:.1f}: {r['completed']} of {cfg.trials} laps, time {r['time']}")
     bar.close()
     result["config"] = asdict(cfg)
-    out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(result, indent=2))
     _plot(done, out / "figure8.png", policy)
     if cfg.video and done:

@@ -11,6 +11,9 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+from scheetah import checks as C
+from scheetah.robot import spec
+
 PAPER = {
     "speed": {"spine": {"isaac": 6.9, "mujoco": 6.0}, "rigid": {"isaac": 6.0, "mujoco": 4.8}},
     "turn": {
@@ -56,8 +59,15 @@ PLOTS = {
 
 
 @dataclass
-class AllConfig:
+class AllConfig(C.Checked):
     """Every experiment on every shipped policy."""
+
+    RULES = {
+        "robot": C.one_of("", *spec.VARIANTS),
+        "trials": C.non_negative,
+        "experiments": C.listed(str, choices=("speed", "turn", "figure8", "righting")),
+        "engines": C.listed(str, choices=("mujoco", "bullet")),
+    }
 
     policies: str = "policies"
     """Folder holding <task>-<robot>/ policy folders."""
@@ -78,21 +88,26 @@ class AllConfig:
     """Engines, comma-separated: mujoco, bullet (PyBullet runs speed, turn and righting)."""
 
 
+OUTPUTS = ("report.md", "righting-compare.png")
+"""What ``eval all`` writes into its out folder itself, besides each experiment's folder."""
+
+
 def run_all(cfg: AllConfig, progress=print, bar: bool = False) -> Path:
     """Every experiment of ``cfg``; ``progress`` gets one line per case, ``bar`` draws progress bars."""
-    from scheetah.eval import figure8, righting, speed, turn
+    from scheetah.eval import figure8, out_folder, righting, speed, turn
     from scheetah.eval.progress import Bar
 
     makers = {
-        "speed": (speed.SpeedConfig, speed.evaluate, 8),
-        "turn": (turn.TurnConfig, turn.evaluate, 8),
-        "figure8": (figure8.Figure8Config, figure8.evaluate, 8),
-        "righting": (righting.RightingConfig, righting.evaluate, 100),
+        "speed": (speed.SpeedConfig, speed.evaluate, 8, speed.OUTPUTS),
+        "turn": (turn.TurnConfig, turn.evaluate, 8, turn.OUTPUTS),
+        "figure8": (figure8.Figure8Config, figure8.evaluate, 8, figure8.OUTPUTS),
+        "righting": (righting.RightingConfig, righting.evaluate, 100, righting.OUTPUTS),
     }
     from scheetah.policy import Policy, PolicyError
 
     out = Path(cfg.out)
     results: dict = {}
+    todo: list[tuple] = []
     if cfg.robot not in ("", "spine", "rigid"):
         raise PolicyError(f"--robot {cfg.robot!r}: choose spine or rigid")
     robots = [cfg.robot] if cfg.robot else ["spine", "rigid"]
@@ -105,26 +120,34 @@ def run_all(cfg: AllConfig, progress=print, bar: bool = False) -> Path:
     for experiment in [e.strip() for e in cfg.experiments.split(",") if e.strip()]:
         if experiment not in makers:
             raise ValueError(f"unknown experiment {experiment!r}: choose from {', '.join(makers)}")
-        config_cls, evaluate, trials = makers[experiment]
+        config_cls, evaluate, trials, outputs = makers[experiment]
         for engine in engines:
             if engine == "bullet" and experiment == "figure8":
                 continue  # the paper's figure-8 is MuJoCo only
             for robot in robots:
                 folder = Path(cfg.policy or Path(cfg.policies) / f"{TASK_OF[experiment]}-{robot}")
                 key = f"{experiment}-{robot}" + ("-bullet" if engine == "bullet" else "")
-                if not cfg.policy and not (folder / "policy.onnx").exists():
-                    results[key] = None
+                results[key] = None  # the report lists the experiments in this order
+                if not cfg.policy and not any((folder / n).exists() for n in ("policy.json", "policy.onnx")):
                     progress(f"{key}: no policy at {folder}")
                     continue
-                progress(f"{key}: {folder}")
                 extra = {"engine": engine} if experiment != "figure8" else {}
                 run_cfg = config_cls(
                     policy=str(folder), trials=cfg.trials or trials, out=str(out / key), **extra
                 )
-                log = Bar(log=lambda msg, k=key: progress(f"  {k}: {msg}"), enabled=bar)
-                results[key] = evaluate(run_cfg, progress=log)
+                todo.append((key, folder, evaluate, run_cfg, outputs))
+    # every folder written and every policy read is checked before the first experiment: one found
+    # bad after an hour of the others would cost them
+    out = out_folder(out, OUTPUTS)
+    for _key, _folder, _, run_cfg, outputs in todo:
+        out_folder(run_cfg.out, outputs)
+    for folder in dict.fromkeys(folder for _, folder, *_ in todo):
+        Policy(folder)
+    for key, folder, evaluate, run_cfg, _ in todo:
+        progress(f"{key}: {folder}")
+        log = Bar(log=lambda msg, k=key: progress(f"  {k}: {msg}"), enabled=bar)
+        results[key] = evaluate(run_cfg, progress=log)
     path = out / "report.md"
-    out.mkdir(parents=True, exist_ok=True)
     compare_righting(out)
     path.write_text(render(results, out))
     return path

@@ -17,8 +17,10 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from scheetah import checks as C
 from scheetah.envs.config import DomainRandConfig, EnvConfig
 from scheetah.envs.locomotion import LocomotionEnv
+from scheetah.eval import out_folder
 from scheetah.eval.progress import start
 from scheetah.mdp.commands import CommandConfig
 from scheetah.policy import Policy, resolve
@@ -30,8 +32,18 @@ TRUNK = [spec.CONTACT_GEOMS.index(g) for g in ("trunk_front", "yaw_link", "pitch
 
 
 @dataclass
-class RightingConfig:
+class RightingConfig(C.Checked):
     """The self-righting experiment."""
+
+    RULES = {
+        "robot": C.one_of("", *spec.VARIANTS),
+        "trials": C.at_least(1),
+        "height": C.positive,
+        "seconds": C.positive,
+        "noise_deg": C.non_negative,
+        "seed": C.non_negative,
+        "engine": C.one_of("mujoco", "bullet"),
+    }
 
     policy: str = ""
     """Policy folder (policy.onnx + policy.json) or a run directory; empty: the shipped
@@ -57,9 +69,7 @@ class RightingConfig:
     """Folder for results.json, righting.png and traces.npz (robot 0 of each case)."""
 
     def problem(self) -> str | None:
-        """What is wrong with these settings, if anything (for a one-line error)."""
-        if self.trials < 1 or self.seconds <= 0 or self.height <= 0:
-            return "--trials, --seconds and --height must be positive"
+        """What is wrong with these settings beyond their values (construction checks those)."""
         return None
 
 
@@ -110,8 +120,13 @@ def drop(policy: Policy, cfg: RightingConfig, roll: float, pitch: float, tick=No
     }
 
 
+OUTPUTS = ("results.json", "righting.png", "traces.npz", "righting.mp4")
+"""What an evaluation may write into its out folder, checked before it simulates."""
+
+
 def evaluate(cfg: RightingConfig, progress=None) -> dict:
     policy = resolve(cfg.policy, cfg.robot, "righting")
+    out = out_folder(cfg.out, OUTPUTS)
     result: dict = {
         "policy": str(policy.folder),
         "robot": policy.robot,
@@ -137,8 +152,6 @@ def evaluate(cfg: RightingConfig, progress=None) -> dict:
         bar(f"{name}: {d['successes']} of {cfg.trials} landed on their feet")
     bar.close()
     result["config"] = asdict(cfg)
-    out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(result, indent=2))
     if cfg.engine == "mujoco":
         _plot(traces, out / "righting.png", policy)

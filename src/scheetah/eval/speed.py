@@ -21,19 +21,46 @@ from pathlib import Path
 
 import numpy as np
 
-from scheetah.eval import motors
+from scheetah import checks as C
+from scheetah.eval import motors, out_folder
 from scheetah.eval.gait import analyse, diagram
 from scheetah.eval.progress import start
-from scheetah.eval.rollout import Trace, eval_env, friction_problem, run, run_many
+from scheetah.eval.rollout import Trace, eval_env, run, run_many
 from scheetah.policy import Policy, resolve
 from scheetah.robot import spec
 
 SPINE = ("yaw_spine", "pitch_spine", "roll_spine")
 
 
+def _engine_floor(engine: str, cfg) -> str | None:
+    if engine == "bullet" and cfg.friction != spec.FRICTION:
+        return "runs on the URDF's own floor: leave --friction at its default or use --engine mujoco"
+    return None
+
+
+SWEEP_RULES: dict[str, C.Rule] = {
+    "robot": C.one_of("", *spec.VARIANTS),
+    "trials": C.at_least(1),
+    "step": C.positive,
+    "max_target": C.than_field(">=", "start"),
+    "accel": C.positive,
+    "hold_s": C.positive,
+    "window_s": C.all_of(C.positive, C.than_field("<=", "hold_s")),
+    # equal: one average over the whole window (the quick tests' 0.5 s in 0.5 s), degenerate but sound
+    "steady_s": C.all_of(C.non_negative, C.than_field("<=", "window_s")),
+    "seed": C.non_negative,
+    "batch": C.at_least(1),
+    "friction": C.between(0, 5, open_low=True),
+    "engine": C.all_of(C.one_of("mujoco", "bullet"), _engine_floor),
+}
+"""The rules every target sweep (speed, turn) shares."""
+
+
 @dataclass
-class SpeedConfig:
+class SpeedConfig(C.Checked):
     """The top-speed experiment."""
+
+    RULES = SWEEP_RULES
 
     policy: str = ""
     """Policy folder (policy.onnx + policy.json) or a run directory; empty: the shipped
@@ -78,23 +105,8 @@ class SpeedConfig:
     """Folder for results.json and the plots."""
 
     def problem(self) -> str | None:
-        """What is wrong with these settings, if anything (for a one-line error)."""
-        return sweep_problem(self)
-
-
-def sweep_problem(cfg) -> str | None:
-    """The checks every target sweep (speed, turn) shares."""
-    if (bad := friction_problem(cfg.friction)) is not None:
-        return bad
-    if cfg.engine == "bullet" and cfg.friction != spec.FRICTION:
-        return "--friction: the bullet engine runs on the URDF's own floor; use --engine mujoco"
-    if cfg.trials < 1 or cfg.step <= 0 or cfg.accel <= 0 or cfg.hold_s <= 0 or cfg.batch < 1:
-        return "--trials, --step, --accel, --hold-s and --batch must be positive"
-    if not 0 < cfg.window_s <= cfg.hold_s:
-        return "--window-s must be positive and at most --hold-s"
-    if not 0 <= cfg.steady_s < cfg.window_s:
-        return "--steady-s must be at least 0 and under --window-s"
-    return None
+        """What is wrong with these settings beyond their values (construction checks those)."""
+        return None
 
 
 def saturated(means: list[float], gain: float = 0.1) -> bool:
@@ -197,8 +209,13 @@ def _target_row(policy: Policy, cfg: SpeedConfig, target: float, trace: Trace) -
     return {"target": target, "achieved": mean, "std": std, "held": ok, "window_steps": n, **gait}
 
 
+OUTPUTS = ("results.json", "speed.png", "gait.png", "speed.mp4")
+"""What an evaluation may write into its out folder, checked before it simulates."""
+
+
 def evaluate(cfg: SpeedConfig, progress=None) -> dict:
     policy = resolve(cfg.policy, cfg.robot, "gallop")
+    out = out_folder(cfg.out, OUTPUTS)
     names = policy.joint_order
     rows, traces = [], []
     bar = start(progress, f"speed {policy.robot}", sum(t / cfg.accel + cfg.hold_s for t in targets(cfg)))
@@ -234,8 +251,6 @@ def evaluate(cfg: SpeedConfig, progress=None) -> dict:
     }
     # the spine and the gait at the highest target most trials held
     best = max((i for i, r in enumerate(rows) if r["held"].sum() * 2 >= cfg.trials), default=None)
-    out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
     if best is not None:
         trace, row = traces[best], rows[best]
         n, who = row["window_steps"], np.flatnonzero(row["held"])

@@ -13,15 +13,26 @@ from pathlib import Path
 
 import numpy as np
 
+from scheetah import checks as C
+from scheetah.eval import out_folder
 from scheetah.eval.gait import analyse
 from scheetah.eval.progress import start
 from scheetah.eval.rollout import eval_env, run
 from scheetah.policy import resolve
+from scheetah.robot import spec
 
 
 @dataclass
-class TrackConfig:
+class TrackConfig(C.Checked):
     """A velocity-tracking check."""
+
+    RULES = {
+        "robot": C.one_of("", *spec.VARIANTS),
+        "accel": C.positive,
+        "robots": C.at_least(1),
+        "seconds": C.positive,
+        "seed": C.non_negative,
+    }
 
     policy: str = ""
     """Policy folder (policy.onnx + policy.json) or a run directory; empty: the shipped
@@ -47,14 +58,17 @@ class TrackConfig:
     """Folder for results.json and track.png."""
 
     def problem(self) -> str | None:
-        """What is wrong with these settings, if anything (for a one-line error)."""
-        if self.robots < 1 or self.seconds <= 0 or self.accel <= 0:
-            return "--robots, --seconds and --accel must be positive"
+        """What is wrong with these settings beyond their values (construction checks those)."""
         return None
+
+
+OUTPUTS = ("results.json", "track.png")
+"""What an evaluation may write into its out folder, checked before it simulates."""
 
 
 def evaluate(cfg: TrackConfig, progress=None) -> dict:
     policy = resolve(cfg.policy, cfg.robot, "gallop")
+    out = out_folder(cfg.out, OUTPUTS)
     env = eval_env(policy, cfg.robots, cfg.seconds, cfg.vx, cfg.vy, cfg.wz, cfg.accel, cfg.seed)
     bar = start(progress, f"track {policy.robot}", cfg.seconds)
     trace = run(policy, env, cfg.seconds, bar.tick)
@@ -79,8 +93,6 @@ def evaluate(cfg: TrackConfig, progress=None) -> dict:
     result["gait"] = Counter(g["gait"] for g in gaits).most_common(1)[0][0]
     result["gaits"] = dict(Counter(g["gait"] for g in gaits))
     result["gait_robot0"] = gaits[0]
-    out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(result, indent=2))
     _plot(trace, cfg, out / "track.png")
     return result

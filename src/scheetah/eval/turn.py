@@ -19,14 +19,16 @@ from pathlib import Path
 
 import numpy as np
 
+from scheetah import checks as C
+from scheetah.eval import out_folder
 from scheetah.eval.progress import Progress, start
 from scheetah.eval.rollout import com_path
 from scheetah.eval.speed import (
     SPINE,
+    SWEEP_RULES,
     held,
     steady_steps,
     sweep_over,
-    sweep_problem,
     sweep_traces,
     targets,
     top_speeds,
@@ -37,8 +39,10 @@ from scheetah.robot import spec
 
 
 @dataclass
-class TurnConfig:
+class TurnConfig(C.Checked):
     """The turning experiment."""
+
+    RULES = {**SWEEP_RULES, "direction": C.one_of("left", "right")}
 
     policy: str = ""
     """Policy folder (policy.onnx + policy.json) or a run directory; empty: the shipped
@@ -94,12 +98,8 @@ class TurnConfig:
     """Folder for results.json and turn.png."""
 
     def problem(self) -> str | None:
-        """What is wrong with these settings, if anything (for a one-line error)."""
-        if not np.isfinite(self.forward_tolerance):
-            return f"--forward-tolerance {self.forward_tolerance}: must be a number (negative: off)"
-        if self.direction not in ("left", "right"):
-            return f"--direction {self.direction!r}: choose left or right"
-        return sweep_problem(self)
+        """What is wrong with these settings beyond their values (construction checks those)."""
+        return None
 
 
 def _seconds(cfg: TurnConfig, vx: float, target: float) -> float:
@@ -167,8 +167,13 @@ def sweep(policy: Policy, cfg: TurnConfig, vx: float, bar: Progress) -> dict:
     return {"max_yaw_rate": float(np.median(tops)), "trials": tops.tolist(), "targets": rows, "last": last}
 
 
+OUTPUTS = ("results.json", "turn.png", "turn.mp4")
+"""What an evaluation may write into its out folder, checked before it simulates."""
+
+
 def evaluate(cfg: TurnConfig, progress=None) -> dict:
     policy = resolve(cfg.policy, cfg.robot, "turn")
+    out = out_folder(cfg.out, OUTPUTS)
     total = sum(_seconds(cfg, vx, t) for vx in (0.0, cfg.moving_vx) for t in targets(cfg))
     bar = start(progress, f"turn {policy.robot}", total)
     cases = {
@@ -201,8 +206,6 @@ def evaluate(cfg: TurnConfig, progress=None) -> dict:
             for r in c["targets"]
         ]
     result["config"] = asdict(cfg)
-    out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(result, indent=2))
     _plot(cases, out / "turn.png", policy)
     if cfg.video and cfg.engine == "mujoco" and cases["in_place"]["last"]:

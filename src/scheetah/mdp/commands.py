@@ -8,10 +8,30 @@ from dataclasses import dataclass
 
 import torch
 
+from scheetah import checks as C
+
 
 @dataclass
-class CommandConfig:
+class CommandConfig(C.Checked):
     """Velocity commands. Ranges are the full ranges; the curriculum samples a fraction of them."""
+
+    RULES = {
+        "lin_vel_x": C.span(),
+        "lin_vel_y": C.span(),
+        "ang_vel_z": C.span(),
+        "resample_s": C.positive,
+        "small_lin": C.non_negative,
+        "standing_fraction": C.between(0, 1),
+        "lin_accel": C.span(C.non_negative),
+        "yaw_accel": C.span(C.non_negative),
+        "yaw_delay_s": C.span(C.non_negative),
+        "curriculum_start": C.between(0, 1),
+        "jump_fraction": C.between(0, 1),
+        "curriculum_step": C.between(0, 1),
+        "curriculum_score": C.one_of("episode", "segment"),
+        "lin_threshold": C.between(0, 1),
+        "ang_threshold": C.between(0, 1),
+    }
 
     lin_vel_x: tuple[float, float] = (-1.0, 1.0)
     """Full range of the forward velocity command, m/s."""
@@ -27,6 +47,9 @@ class CommandConfig:
     """Fraction of targets that are 'stand still'."""
     ramp: bool = True
     """Reach targets through the acceleration-limited ramp of paper eq. (1)."""
+    jump_fraction: float = 0.0
+    """Share of new targets given at once instead of through the ramp, as a joystick gives a
+    step (0: every target ramped, the paper's method)."""
     lin_accel: tuple[float, float] = (0.5, 6.0)
     """Range of the per-episode linear acceleration limit a_max, m/s² (release, run-turn task)."""
     yaw_accel: tuple[float, float] = (0.0, 3.0)

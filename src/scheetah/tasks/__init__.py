@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
+from scheetah import checks as C
 from scheetah.envs.config import DomainRandConfig, EnvConfig
 from scheetah.mdp import rewards as R
 from scheetah.mdp.commands import CommandConfig
@@ -24,8 +25,10 @@ SPINE_ONLY: tuple[str, ...] = (
 
 
 @dataclass
-class TaskConfig:
+class TaskConfig(C.Checked):
     """Everything ``scheetah train`` runs: the environment, PPO, and how long."""
+
+    RULES = {"iterations": C.at_least(1), "init_spine_std": C.positive}
 
     task: str = "gallop"
     """Task name."""

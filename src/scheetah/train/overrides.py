@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
+from collections.abc import Callable
 
+from scheetah import checks
 from scheetah.errors import InputError
 from scheetah.mdp.rewards import RewardTerm
 
@@ -13,18 +15,24 @@ class SetError(InputError, ValueError):
     """A ``--set`` that names no field or gives a value of the wrong kind."""
 
 
+class SetRefused(SetError, checks.ConfigError):
+    """A ``--set`` whose value the field's check refuses: ``--set KEY=VALUE: <why>``."""
+
+    def __init__(self, assignment: str, value, why: str):
+        self.field, self.value, self.why = assignment, value, why
+        InputError.__init__(self, f"--set {assignment}: {why}")
+
+
 def set_field(obj, name: str, value, flag: str) -> None:
     """Set one field of a config dataclass from a command-line option, checked as construction
     checks it; a refused value leaves the old one in place and names ``flag``."""
-    from scheetah import checks
-
     old = getattr(obj, name)
     setattr(obj, name, value)
     try:
         checks.check_field(obj, name)
     except checks.ConfigError as exc:
         setattr(obj, name, old)
-        raise checks.ConfigError(f"{flag} {value!r}: {exc.why}") from None
+        raise checks.ConfigError(flag, value, exc.why) from None
 
 
 def _parse(text: str, like):
@@ -58,15 +66,43 @@ def _keywords(func) -> dict:
     return {p.name: p.default for p in params if p.default is not inspect.Parameter.empty}
 
 
+def _set(obj, last: str, text: str, key: str, term: RewardTerm | None) -> Callable[[], None]:
+    """Set ``obj``'s ``last`` from ``text``; returns what puts the old value back."""
+    if isinstance(obj, dict):
+        known = obj if term is None else {**_keywords(term.func), **obj}
+        if last not in known:
+            raise SetError(f"--set {key}: no {last!r} ({', '.join(known) or 'empty'})")
+        had, old = last in obj, obj.get(last)
+        obj[last] = _parse(text, known[last])
+        return lambda: obj.__setitem__(last, old) if had else obj.pop(last)
+    if isinstance(obj, RewardTerm):
+        if last != "weight":
+            raise SetError(f"--set {key}: a reward term has 'weight' and 'params.<name>'")
+        old = obj.weight
+        object.__setattr__(obj, "weight", float(text))  # a frozen term, shared by nothing else
+        return lambda: object.__setattr__(obj, "weight", old)
+    if dataclasses.is_dataclass(obj) and hasattr(obj, last):
+        old = getattr(obj, last)
+        types = {f.name: str(f.type) for f in dataclasses.fields(obj)}
+        if "None" in types.get(last, "") and text.strip().lower() == "none":  # an optional field
+            setattr(obj, last, None)
+        else:
+            setattr(obj, last, _parse(text, old))
+        return lambda: setattr(obj, last, old)
+    raise SetError(f"--set {key}: no field {last!r}")
+
+
 def apply(cfg, assignment: str) -> None:
     """Set one field: ``env.commands.lin_vel_x=0,4``, ``ppo.learning_rate=5e-4``,
-    ``env.rewards.gallop_gait.weight=2``, ``env.rewards.feet_air_time.params.threshold=0.1``."""
+    ``env.rewards.gallop_gait.weight=2``, ``env.rewards.feet_air_time.params.threshold=0.1``.
+    The value is checked as construction checks it; a refused one leaves the old one in place."""
     if "=" not in assignment:
         raise SetError(f"--set {assignment!r}: expected KEY=VALUE")
     key, text = assignment.split("=", 1)
     parts = key.strip().split(".")
     obj = cfg
     term = None  # the reward term whose params are being set: its function's keywords are valid
+    owner, through = None, ""  # the nearest checked config above the value, and its field towards it
     for i, part in enumerate(parts[:-1]):
         if isinstance(obj, dict):
             if part not in obj:
@@ -78,29 +114,23 @@ def apply(cfg, assignment: str) -> None:
             if not hasattr(obj, part):
                 raise SetError(f"--set {key}: no field {part!r} in {'.'.join(parts[:i]) or 'config'}")
             term = obj if isinstance(obj, RewardTerm) and part == "params" else None
+            if isinstance(obj, checks.Checked):
+                owner, through = obj, part
             obj = getattr(obj, part)
         else:
             raise SetError(f"--set {key}: {'.'.join(parts[: i + 1])} has no fields")
     last = parts[-1]
+    if isinstance(obj, checks.Checked):
+        owner, through = obj, last
     try:
-        if isinstance(obj, dict):
-            known = obj if term is None else {**_keywords(term.func), **obj}
-            if last not in known:
-                raise SetError(f"--set {key}: no {last!r} ({', '.join(known) or 'empty'})")
-            obj[last] = _parse(text, known[last])
-        elif isinstance(obj, RewardTerm):
-            if last != "weight":
-                raise SetError(f"--set {key}: a reward term has 'weight' and 'params.<name>'")
-            object.__setattr__(obj, "weight", float(text))
-        elif dataclasses.is_dataclass(obj) and hasattr(obj, last):
-            types = {f.name: str(f.type) for f in dataclasses.fields(obj)}
-            if "None" in types.get(last, "") and text.strip().lower() == "none":  # an optional field
-                setattr(obj, last, None)
-            else:
-                setattr(obj, last, _parse(text, getattr(obj, last)))
-        else:
-            raise SetError(f"--set {key}: no field {last!r}")
+        undo = _set(obj, last, text, key, term)
     except ValueError as exc:
         if str(exc).startswith("--set"):
             raise
         raise SetError(f"--set {key}: {exc}") from None
+    if owner is not None:
+        try:
+            checks.check_field(owner, through)
+        except checks.ConfigError as exc:
+            undo()
+            raise SetRefused(assignment.strip(), exc.value, exc.why) from None

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import copy
+import re
 from dataclasses import dataclass, field
+
+from scheetah import checks as C
 
 PAPER_NETWORK: tuple[int, ...] = (512, 256, 128)
 """The paper's actor and critic hidden layers."""
@@ -13,8 +16,32 @@ CPU_NETWORK: tuple[int, ...] = (256, 128, 64)
 
 
 @dataclass
-class PPOConfig:
+class PPOConfig(C.Checked):
     """rsl-rl PPO settings. Defaults are the paper's (training.md) except where noted."""
+
+    RULES = {
+        "hidden_dims": C.all_of(C.that(bool, "must name at least one layer"), C.each(C.at_least(1))),
+        "init_noise_std": C.positive,
+        "min_noise_std": C.non_negative,
+        "max_noise_std": C.non_negative,
+        "min_spine_noise_std": C.non_negative,
+        "floor_joints_std": C.non_negative,
+        "mirror_loss_coef": C.non_negative,
+        "learning_rate": C.positive,
+        "desired_kl": C.positive,
+        "num_learning_epochs": C.at_least(1),
+        "num_mini_batches": C.at_least(1),
+        "entropy_coef": C.non_negative,
+        "clip_param": C.positive,
+        "gamma": C.between(0, 1),
+        "lam": C.between(0, 1),
+        "num_steps_per_env": C.at_least(1),
+        "max_grad_norm": C.positive,
+        "save_interval": C.at_least(1),
+        "device": C.that(
+            lambda d: re.fullmatch(r"cpu|cuda(:\d+)?", d) is not None, "must be cpu, cuda or cuda:N"
+        ),
+    }
 
     hidden_dims: tuple[int, ...] = field(default_factory=lambda: CPU_NETWORK)
     """Hidden layers of the actor and of the critic (ELU); the paper's are 512,256,128."""
@@ -24,6 +51,11 @@ class PPOConfig:
     """Floor on every action's noise standard deviation (0: none, as the paper). The spine joints
     end with the smallest noise: the shipped turn-spine's yaw spine explores with std 0.02, i.e.
     0.005 rad, and holds one bend."""
+    max_noise_std: float = 0.0
+    """Cap on every action's noise standard deviation (0: none, as the paper; not the paper's
+    method). The entropy bonus grows the noise until it topples the robot: from scratch, without a
+    cap, the spine robot's noise felled it 3.5 times as often as the rigid twin's at 2.4 m/s, and
+    its velocity curriculum, scored on those noisy rollouts, stalled there (docs/training.md)."""
     min_spine_noise_std: float = 0.0
     """Floor on the spine joints' noise standard deviation alone (0: none; spine robot only; not the
     paper's method). Started from the rigid twin (``--init-from-rigid``) the spine's noise falls from
@@ -100,7 +132,7 @@ def train_cfg(cfg: PPOConfig) -> dict:
         "init_std": cfg.init_noise_std,
         "std_type": "scalar",
         # rsl-rl clamps the learned std into this range (its own floor: 1e-6) when it samples
-        "std_range": (cfg.min_noise_std, 1e6),
+        "std_range": (cfg.min_noise_std, cfg.max_noise_std or 1e6),
     }
     return {
         "num_steps_per_env": cfg.num_steps_per_env,

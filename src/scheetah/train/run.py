@@ -56,7 +56,9 @@ def config_to_dict(cfg: TaskConfig) -> dict:
     return d
 
 
-def _from_dict(cls, data: dict):
+def _from_dict(cls, data: dict, path: str = ""):
+    from scheetah.checks import ConfigError
+
     kwargs = {}
     hints = {f.name: f for f in dataclasses.fields(cls)}
     for key, value in data.items():
@@ -65,27 +67,45 @@ def _from_dict(cls, data: dict):
         f = hints[key]
         default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc]
         if dataclasses.is_dataclass(default) and isinstance(value, dict):
-            kwargs[key] = _from_dict(type(default), value)
+            kwargs[key] = _from_dict(type(default), value, f"{path}{key}.")
         elif isinstance(default, tuple) and isinstance(value, list):
             kwargs[key] = tuple(value)
         else:
             kwargs[key] = value
-    return cls(**kwargs)
+    try:  # the constructors check every value, as for a config built any other way
+        return cls(**kwargs)
+    except ConfigError as exc:
+        raise TrainError(f"config.json: {path}{exc.field} {exc.value!r}: {exc.why}") from None
 
 
 def config_from_dict(data: dict) -> TaskConfig:
-    """Inverse of :func:`config_to_dict`."""
+    """Inverse of :func:`config_to_dict`, checked as construction checks a config; a reward term
+    names a public function of ``scheetah.mdp.rewards``."""
+    import inspect
+
+    from scheetah.checks import ConfigError, check_field
+
     data = json.loads(json.dumps(data))
     rewards = data["env"].pop("rewards")
     cfg = _from_dict(TaskConfig, data)
     terms = {}
     for name, t in rewards.items():
-        func = getattr(R, t["func"], None)
-        if func is None:
+        if not isinstance(t, dict) or not isinstance(t.get("params"), dict):
+            raise TrainError(f"config.json: env.rewards.{name}: needs func, weight and params")
+        func = t["func"]
+        # only the module's own public functions: getattr alone would take np or RewardTerm too
+        func = vars(R).get(func) if isinstance(func, str) and not func.startswith("_") else None
+        if not inspect.isfunction(func) or func.__module__ != R.__name__:
             raise TrainError(f"config.json: unknown reward function {t['func']!r}")
         params = {k: tuple(v) if isinstance(v, list) else v for k, v in t["params"].items()}
-        terms[name] = R.RewardTerm(func, float(t["weight"]), params)
+        weight = t["weight"]
+        weight = float(weight) if isinstance(weight, int | float) and not isinstance(weight, bool) else weight
+        terms[name] = R.RewardTerm(func, weight, params)
     cfg.env.rewards = terms
+    try:
+        check_field(cfg.env, "rewards")
+    except ConfigError as exc:
+        raise TrainError(f"config.json: env.{exc.field} {exc.value!r}: {exc.why}") from None
     return cfg
 
 
@@ -362,7 +382,8 @@ def train(
     torch.manual_seed(cfg.env.seed)
     torch.set_num_threads(max(1, (cfg.env.threads or len(os.sched_getaffinity(0))) // world))
     env = LocomotionEnv(cfg.env)
-    runner = Runner(env, cfg, log_dir=str(run_dir) if rank == 0 else None)
+    with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the networks and the git state
+        runner = Runner(env, cfg, log_dir=str(run_dir) if rank == 0 else None)
     start = _start(runner, cfg, run_dir, resume, rank)
     if cfg.iterations <= start:
         raise TrainError(
@@ -381,8 +402,13 @@ def _start(runner: Runner, cfg: TaskConfig, run_dir: Path, resume: bool, rank: i
     if resume:
         say = print if rank == 0 else (lambda *_a, **_k: None)
         found = checkpoint.newest_readable(run_dir, warn=lambda msg: say(msg, flush=True))
+        if found is None and checkpoint.newest(run_dir) is not None:
+            raise TrainError(
+                f"--resume {run_dir}: none of its checkpoints is readable; remove them (model_*.pt) "
+                "to train it again from iteration 0"
+            )
         if found is None:
-            say(f"{run_dir}: no readable checkpoint yet; training from iteration 0 with its config.json")
+            say(f"{run_dir}: no checkpoint yet; training from iteration 0 with its config.json")
             return 0
         path, loaded = found
         runner.restore(path, loaded)

@@ -1,0 +1,138 @@
+"""``scheetah train --recipe NAME``: every stage of a recipe, from nothing to a policy folder.
+
+Each stage is an ordinary run directory inside the recipe run, trained and resumed by the same
+code as ``scheetah train TASK``; a stage that has finished is never trained again, so ``--resume``
+after an interruption anywhere (SIGKILL included) goes on from the newest checkpoint of the stage
+it was in.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+from scheetah.train import recipe as rc
+
+
+def list_recipes() -> int:
+    for name in rc.names():
+        r = rc.load(name)
+        print(f"{name}: {r.description}")
+        for i, s in enumerate(r.stages):
+            start = "from scratch" if s.start == "scratch" else f"from stage {s.start}"
+            print(f"  {i + 1}. {s.name}: {s.task}, {s.iterations} iterations x {s.num_envs} robots, {start}")
+        print(f"  budget: {r.policy_steps() / 1e6:.1f} M policy steps per robot")
+    return 0
+
+
+def _finished(run_dir: Path) -> bool:
+    return (run_dir / "summary.json").is_file() and (run_dir / "exported" / "policy.json").is_file()
+
+
+def _train_stage(recipe: rc.Recipe, index: int, robot: str, seed: int, smoke: bool, recipe_dir: Path,
+                 show_progress: bool) -> Path:  # fmt: skip
+    from scheetah.commands.train import _record
+    from scheetah.train.run import load_run_config, train
+
+    stage = recipe.stages[index]
+    run_dir = rc.stage_dir(recipe_dir, index, stage)
+    if _finished(run_dir):
+        return run_dir
+    print(f"stage {index + 1}/{len(recipe.stages)}: {stage.name} ({stage.task}) in {run_dir}", flush=True)
+    if (run_dir / "config.json").is_file():
+        cfg = load_run_config(run_dir)
+        train(
+            cfg, run_dir, resume=True, show_progress=show_progress, on_ready=lambda: _record(run_dir, cfg, 0)
+        )
+        return run_dir
+    shutil.rmtree(run_dir, ignore_errors=True)  # stopped before its first check passed: nothing to keep
+    run_dir.mkdir(parents=True)
+    cfg = rc.stage_config(recipe, index, robot, seed, smoke, recipe_dir)
+    train(cfg, run_dir, show_progress=show_progress, on_ready=lambda: _record(run_dir, cfg, 0))
+    return run_dir
+
+
+def _stage_totals(run_dir: Path) -> tuple[int, float, dict]:
+    """(policy steps, training hours, curriculum milestones) of one finished stage."""
+    from scheetah.train.curves import milestones, read_scalars
+
+    cfg = json.loads((run_dir / "config.json").read_text())
+    per_it = int(cfg["env"]["num_envs"]) * int(cfg["ppo"]["num_steps_per_env"])
+    scalars = read_scalars(run_dir)
+    seconds = sum(
+        t for tag in ("Perf/collection_time", "Perf/learning_time") for _, t in scalars.get(tag, [])
+    )
+    return int(cfg["iterations"]) * per_it, seconds / 3600, {"rows": milestones(run_dir, scalars)}
+
+
+def training_json(recipe: rc.Recipe, robot: str, seed: int, stage_dirs: list[Path]) -> dict:
+    """What the policy folder says of how it was made: the recipe, robot, seed, policy steps and
+    hours over every stage, and the policy steps at which the last stage's curriculum reached 2, 4
+    and 6 (m/s for the gallop, rad/s for the turn; null where never)."""
+    steps, hours, before = 0, 0.0, 0
+    last_rows: list[dict] = []
+    for i, d in enumerate(stage_dirs):
+        s, h, m = _stage_totals(d)
+        steps, hours = steps + s, hours + h
+        if i == len(stage_dirs) - 1:
+            last_rows, before = m["rows"], steps - s
+    command = "max_ang_vel_z" if recipe.stages[-1].task == "turn" else "max_lin_vel_x"
+    steps_to = {
+        f"{r['level']:g}": (before + r["policy_steps"]) if r["iteration"] is not None else None
+        for r in last_rows
+        if r["command"] == command
+    }
+    return {"recipe": recipe.name, "robot": robot, "seed": seed, "policy_steps": steps,
+            "hours": round(hours, 3), "steps_to": steps_to}  # fmt: skip
+
+
+def run(recipe_dir: Path, show_progress: bool = True) -> Path:
+    """Train every stage of the recipe run in ``recipe_dir`` still to do; returns its policy folder."""
+    from scheetah.train.curves import plot
+    from scheetah.train.run import export_checkpoint, newest_checkpoint
+
+    recipe, robot, seed, smoke = rc.read_truth(recipe_dir)
+    dirs = [
+        _train_stage(recipe, i, robot, seed, smoke, recipe_dir, show_progress)
+        for i in range(len(recipe.stages))
+    ]
+    last, policy = dirs[-1], recipe_dir / "policy"
+    ckpt = newest_checkpoint(last)
+    export_checkpoint(last, ckpt, policy)
+    shutil.copy2(ckpt, policy / ckpt.name)
+    shutil.copy2(last / "config.json", policy / "config.json")
+    plot(last, policy / "curves.png")
+    (policy / "training.json").write_text(json.dumps(training_json(recipe, robot, seed, dirs), indent=2))
+    return policy
+
+
+def cmd_recipe(args: argparse.Namespace) -> int:
+    from scheetah.checks import writable_dir
+    from scheetah.commands.train import new_run_dir
+    from scheetah.errors import UserError
+
+    fixed = ("set", "init_from", "init_from_rigid", "iterations", "num_envs", "save_interval")
+    if args.resume:
+        fixed += ("recipe", "robot", "seed", "smoke")
+    given = ["--" + f.replace("_", "-") for f in fixed if getattr(args, f) not in (None, "", False)]
+    if given:
+        why = "its recipe.json is the run's truth" if args.resume else "a recipe sets these itself"
+        raise UserError(f"{', '.join(given)}: {why}")
+    if args.resume:
+        recipe_dir = Path(args.resume)
+    else:
+        recipe = rc.load(args.recipe)
+        robot = args.robot or "spine"
+        name = f"recipe-{recipe.name}-{robot}" + ("-smoke" if args.smoke else "")
+        recipe_dir = new_run_dir(writable_dir(args.log_dir, "--log-dir"), name)
+        rc.write_truth(recipe_dir, recipe, robot, args.seed or 0, args.smoke)
+    print(f"recipe run: {recipe_dir}", flush=True)
+    try:
+        policy = run(recipe_dir, show_progress=not args.no_progress)
+    except KeyboardInterrupt as exc:
+        print(f"scheetah train: {exc or 'interrupted'}; resume with: scheetah train --resume {recipe_dir}")
+        return 130
+    print(f"policy: {policy}")
+    return 0

@@ -1,0 +1,133 @@
+"""Recipes: every shipped recipe runs end to end (``--smoke``), resumes after SIGKILL in any stage,
+and trains the rigid twin with the same settings less the spine-only ones."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from scheetah.cli import main
+from scheetah.train import recipe as rc
+
+
+def recipe_dir_of(out: str) -> Path:
+    return Path(next(x for x in out.splitlines() if x.startswith("recipe run: "))[len("recipe run: ") :])
+
+
+@pytest.mark.parametrize(("name", "robot"), [("gallop", "spine"), ("gallop", "rigid"), ("righting", "rigid")])
+def test_a_recipe_runs_from_nothing_to_a_policy_folder(tmp_path, capsys, name, robot):
+    argv = [
+        "train",
+        "--recipe",
+        name,
+        "--robot",
+        robot,
+        "--smoke",
+        "--log-dir",
+        str(tmp_path),
+        "--no-progress",
+    ]
+    assert main(argv) == 0
+    run = recipe_dir_of(capsys.readouterr().out)
+    policy = run / "policy"
+    for f in ("policy.onnx", "policy.json", "config.json", "curves.png", "training.json", "model_1.pt"):
+        assert (policy / f).is_file(), f
+    made = json.loads((policy / "training.json").read_text())
+    # 2 iterations x 64 robots x 24 control steps per stage
+    assert made == {**made, "recipe": name, "robot": robot, "seed": 0, "policy_steps": 2 * 64 * 24}
+    assert set(made["steps_to"]) <= {"2", "4", "6"} and made["hours"] >= 0
+    assert json.loads((policy / "policy.json").read_text())["robot"] == robot
+
+
+def _snapshot(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in folder.glob("model_*.pt")}
+
+
+def test_sigkill_in_the_second_stage_resumes_without_redoing_the_first(tmp_path):
+    """The turn recipe (the gallop's stage, then the turn from it) killed once its second stage has
+    begun: ``--resume`` finishes it, and the first stage's checkpoints stay as they were."""
+    cli = [sys.executable, "-m", "scheetah.cli", "train"]
+    argv = [*cli, "--recipe", "turn", "--smoke", "--log-dir", str(tmp_path), "--no-progress"]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    lines = []
+    for line in proc.stdout:
+        lines.append(line)
+        if line.startswith("stage 2/2"):
+            proc.send_signal(signal.SIGKILL)
+            break
+    proc.wait(timeout=60)
+    assert proc.returncode == -signal.SIGKILL, "".join(lines)
+    run = recipe_dir_of("".join(lines))
+    first = run / "01-gallop"
+    before = _snapshot(first)
+    assert sorted(before) == ["model_0.pt", "model_1.pt"] and not (run / "policy").exists()
+    done = subprocess.run(
+        [*cli, "--resume", str(run), "--no-progress"], capture_output=True, text=True, timeout=600
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "stage 1/2" not in done.stdout and "stage 2/2" in done.stdout
+    assert _snapshot(first) == before
+    second = json.loads((run / "02-turn" / "config.json").read_text())
+    assert second["init_from"] == str(first / "model_1.pt")  # the turn started from the gallop stage
+    assert json.loads((run / "policy" / "training.json").read_text())["policy_steps"] == 2 * (2 * 64 * 24)
+
+
+def test_the_rigid_twin_gets_every_setting_but_the_spine_only_ones(tmp_path):
+    recipe = rc.load("gallop")
+    spine = rc.stage_config(recipe, 0, "spine", 0, False, tmp_path)
+    rigid = rc.stage_config(recipe, 0, "rigid", 0, False, tmp_path)
+    assert spine.env.rewards["spine_undulation"].weight == 1.8
+    assert spine.env.rewards["spine_undulation"].params["alpha"] == 0.03
+    assert "spine_undulation" not in rigid.env.rewards
+    for cfg in (spine, rigid):  # the shared settings reach both
+        assert (cfg.env.physics_dt, cfg.env.decimation, cfg.env.armature) == (0.005, 4, None)  # models/'
+        assert cfg.env.randomization.latency and cfg.env.randomization.friction_range == (0.2, 1.0)
+        assert cfg.iterations == 1500 and cfg.env.num_envs == 1024
+        assert cfg.ppo.max_noise_std == 0.5
+    assert len(recipe.stages[0].spine_only) == 2
+
+
+def test_turn_takes_the_gallop_recipe_stages_first():
+    turn = rc.load("turn")
+    assert [s.name for s in turn.stages] == ["gallop", "turn"]
+    assert turn.stages[0] == rc.load("gallop").stages[0] and turn.stages[1].start == "gallop"
+
+
+def test_list_recipes_prints_stages_and_budgets(capsys):
+    assert main(["train", "--list-recipes"]) == 0
+    out = capsys.readouterr().out
+    assert "1. gallop: gallop, 1500 iterations x 1024 robots, from scratch" in out
+    assert "budget: 36.9 M policy steps per robot" in out  # 1500 x 1024 x 24
+    assert "2. turn: turn, 600 iterations x 1024 robots, from stage gallop" in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--recipe", "sprint"], "--recipe sprint: no such recipe"),
+        (["gallop", "--recipe", "gallop"], "give TASK or --recipe, not both"),
+        (["--recipe", "gallop", "--set", "ppo.gamma=0.9"], "--set: a recipe sets these itself"),
+        (["--smoke"], "--smoke runs a recipe's stages"),
+        ([], "give a TASK"),
+    ],
+)
+def test_bad_recipe_input_is_one_line_and_exit_2(tmp_path, capsys, argv, message):
+    assert main(["train", *argv, "--log-dir", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_malformed_recipe_is_refused():
+    stage = {"name": "a", "task": "gallop", "iterations": 1, "num_envs": 1, "start": "b"}
+    with pytest.raises(rc.RecipeError, match="starts from 'b', not an earlier stage"):
+        rc.Recipe.from_dict({"name": "x", "stages": [stage]}, "x.toml")
+    with pytest.raises(rc.RecipeError, match="unknown task 'sprint'"):
+        rc.Recipe.from_dict(
+            {"name": "x", "stages": [{**stage, "task": "sprint", "start": "scratch"}]}, "x.toml"
+        )
