@@ -31,8 +31,16 @@ def _finished(run_dir: Path) -> bool:
     return (run_dir / "summary.json").is_file() and (run_dir / "exported" / "policy.json").is_file()
 
 
+def _run_options(cfg, options: dict) -> None:
+    """Options that change how a stage runs, not what it learns: threads and compilation."""
+    if options.get("threads") is not None:
+        cfg.env.threads = options["threads"]
+    if options.get("compile") is not None:
+        cfg.ppo.compile = options["compile"]
+
+
 def _train_stage(recipe: rc.Recipe, index: int, robot: str, seed: int, smoke: bool, recipe_dir: Path,
-                 show_progress: bool) -> Path:  # fmt: skip
+                 show_progress: bool, options: dict) -> Path:  # fmt: skip
     from scheetah.commands.train import _record
     from scheetah.train.run import load_run_config, train
 
@@ -50,6 +58,7 @@ def _train_stage(recipe: rc.Recipe, index: int, robot: str, seed: int, smoke: bo
     shutil.rmtree(run_dir, ignore_errors=True)  # stopped before its first check passed: nothing to keep
     run_dir.mkdir(parents=True)
     cfg = rc.stage_config(recipe, index, robot, seed, smoke, recipe_dir)
+    _run_options(cfg, options)
     train(cfg, run_dir, show_progress=show_progress, on_ready=lambda: _record(run_dir, cfg, 0))
     return run_dir
 
@@ -88,14 +97,14 @@ def training_json(recipe: rc.Recipe, robot: str, seed: int, stage_dirs: list[Pat
             "hours": round(hours, 3), "steps_to": steps_to}  # fmt: skip
 
 
-def run(recipe_dir: Path, show_progress: bool = True) -> Path:
+def run(recipe_dir: Path, show_progress: bool = True, options: dict | None = None) -> Path:
     """Train every stage of the recipe run in ``recipe_dir`` still to do; returns its policy folder."""
     from scheetah.train.curves import plot
     from scheetah.train.run import export_checkpoint, newest_checkpoint
 
     recipe, robot, seed, smoke = rc.read_truth(recipe_dir)
     dirs = [
-        _train_stage(recipe, i, robot, seed, smoke, recipe_dir, show_progress)
+        _train_stage(recipe, i, robot, seed, smoke, recipe_dir, show_progress, options or {})
         for i in range(len(recipe.stages))
     ]
     last, policy = dirs[-1], recipe_dir / "policy"
@@ -130,7 +139,8 @@ def cmd_recipe(args: argparse.Namespace) -> int:
         rc.write_truth(recipe_dir, recipe, robot, args.seed or 0, args.smoke)
     print(f"recipe run: {recipe_dir}", flush=True)
     try:
-        policy = run(recipe_dir, show_progress=not args.no_progress)
+        options = {"threads": args.threads, "compile": args.compile}
+        policy = run(recipe_dir, show_progress=not args.no_progress, options=options)
     except KeyboardInterrupt as exc:
         print(f"scheetah train: {exc or 'interrupted'}; resume with: scheetah train --resume {recipe_dir}")
         return 130
