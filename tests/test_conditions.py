@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 import torch
 
@@ -64,3 +65,52 @@ def test_the_share_of_jumping_targets_is_the_one_asked_for():
     env = env_with(n, jump_fraction=p)
     share = env.jumping.float().mean().item()
     assert share == pytest.approx(p, abs=4 * math.sqrt(p * (1 - p) / n))  # 4 binomial std: 0.029
+
+
+def test_a_foot_over_a_bump_touches_down_earlier_by_its_free_fall_time():
+    """Two robots dropped 10 cm (plus their feet's clearance) in the home pose, one with a 4 cm
+    bump under its first foot: that foot lands when a free fall of (clearance - 4 cm) ends,
+    sqrt(2 d / g), the other's when one of the whole clearance ends (each within 2 physics steps)."""
+    import mujoco
+    import numpy as np
+
+    from scheetah.robot import spec
+    from scheetah.robot.build import BUMP_HALF_SIZE
+    from scheetah.sim.batch import BatchSim
+
+    sim = BatchSim("spine", 2, nthread=1, substeps=1, bumps=1)
+    m, leg = sim.model, spec.LEGS[0]
+    qpos = m.key_qpos[sim.home].copy()
+    qpos[2] += 0.10
+    data = mujoco.MjData(m)
+    data.qpos[:] = qpos
+    mujoco.mj_forward(m, data)
+    foot = data.geom(f"{leg}_foot")
+    clearance = foot.xpos[2] - m.geom(f"{leg}_foot").size[0]
+    sim.reset(None, qpos=np.repeat(qpos[None], 2, 0), qvel=0.0)
+    sim.mocap_pos[1, 0] = [foot.xpos[0], foot.xpos[1], 0.04 - BUMP_HALF_SIZE[2]]
+    sim.ctrl[:] = [spec.default_angle(j) for j in sim.joint_names]
+    first = [None, None]
+    for step in range(1, 200):
+        found = sim.step()[:, 0, sim.foot_found][:, 0]
+        for i in (0, 1):
+            if first[i] is None and found[i] > 0:
+                first[i] = step
+    dt, g = m.opt.timestep, 9.81
+    assert first[0] == pytest.approx(math.sqrt(2 * clearance / g) / dt, abs=2)
+    assert first[1] == pytest.approx(math.sqrt(2 * (clearance - 0.04) / g) / dt, abs=2)
+
+
+def test_bumps_travel_with_their_robot_and_start_clear_of_its_feet():
+    env = env_with(3, DomainRandConfig(**{**DomainRandConfig.off().__dict__, "bumps": True}))
+    field = env.bumps
+    start = env.sim.qpos[:, :2].copy()
+    near = np.linalg.norm(field.xy - start[:, None, :], axis=2) < field.clear_radius
+    assert near.any() and (field.top[near] == 0).all() and (field.top[~near] > 0).any()
+    assert not np.allclose(field.top[0], field.top[1])  # each robot its own ground
+    far = start + np.array([[40.0, -7.0]])
+    field.follow(far)
+    rel = field.xy - far[:, None, :]
+    assert (np.abs(rel) <= field.extent / 2 + 1e-9).all()  # the whole patch is around the robot
+    field.write(env.sim.mocap_pos)
+    assert np.allclose(env.sim.mocap_pos[:, :25, 2], field.top - 0.05)

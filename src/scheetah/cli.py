@@ -16,49 +16,103 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from scheetah.commands.evaluate import add_eval_parser
-    from scheetah.commands.tools import add_tool_parsers
-    from scheetah.commands.train import add_run_parsers, add_train_parser
+COMMANDS = {
+    "render": "film the robot standing, then dropped from 2 m, to an MP4 and a PNG strip (offscreen)",
+    "bench": "physics steps/s of the bare engine, the env, a naive loop and PPO training, in one run",
+    "play": "drive a policy: the viewer and the keyboard with a display, a video without one",
+    "model": "the robot model: export it, write its files, describe it",
+    "train": "train a task with PPO (rsl-rl) into a run directory; --resume continues one",
+    "export": "make a policy folder from a run: ONNX + policy.json, checkpoint, config, commands, curves",
+    "curves": "plot a run's TensorBoard curves (rewards, curriculum) to a PNG and print its milestones",
+    "eval": "measure policies (experiments write results.json and plots)",
+}
+"""Each command's one-line help, in ``--help``'s order: what a command not being run shows. Its
+parser proper, built only when it is the one named, sets the same line (tests/test_help.py)."""
 
+
+_BUILDERS = {
+    "render": ("tools", "add_render_parser"),
+    "bench": ("tools", "add_bench_parser"),
+    "play": ("tools", "add_play_parser"),
+    "model": ("tools", "add_model_parser", _Parser),
+    "train": ("train", "add_train_parser"),
+    "export": ("train", "add_export_parser"),
+    "curves": ("train", "add_curves_parser"),
+    "eval": ("evaluate", "add_eval_parser", _Parser),
+}
+"""Each command's parser builder in ``scheetah.commands``: module, function and, for a command with
+subcommands of its own, their parser class."""
+
+
+def _add_command(sub, name: str) -> None:
+    """Command ``name``'s full parser (which imports its config classes, often torch or MuJoCo)."""
+    import importlib
+
+    module, function, *parser_class = _BUILDERS[name]
+    getattr(importlib.import_module(f"scheetah.commands.{module}"), function)(sub, *parser_class)
+
+
+def _named_command(argv: list[str]) -> str | None:
+    """The command ``argv`` names: its first word that is not an option (the top level's options,
+    --help and --version, take no value)."""
+    return next((a for a in argv if not a.startswith("-")), None)
+
+
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The command line's parser. With ``argv``, only the command it names is built in full and the
+    others as their one-line help, so that ``scheetah --help`` and ``scheetah train --help`` answer
+    without loading torch or MuJoCo; without, every command in full."""
     parser = _Parser(
         prog="scheetah",
         description="The S-Cheetah quadruped with a 3-DOF active spine: model, training, evaluation.",
     )
     parser.add_argument("--version", action="version", version=f"scheetah {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    add_tool_parsers(sub, _Parser)
-    add_train_parser(sub)
-    add_run_parsers(sub)
-    add_eval_parser(sub, _Parser)
+    named = _named_command(argv) if argv is not None else None
+    for name, line in COMMANDS.items():
+        if argv is None or name == named:
+            _add_command(sub, name)
+        else:
+            sub.add_parser(name, help=line)
     return parser
+
+
+def _command_name(args: argparse.Namespace) -> str:
+    """The whole subcommand that ran, e.g. ``eval speed`` or ``model export``."""
+    words = [args.command]
+    for attr in ("experiment", "model_command"):
+        if getattr(args, attr, None):
+            words.append(getattr(args, attr))
+    return " ".join(words)
 
 
 def _viewer_gl(argv: list[str]) -> None:
     """`scheetah play` with a display opens MuJoCo's GLFW viewer: rendering must then not be set to
     EGL (the default for offscreen use), or the process crashes on exit. It has to be chosen before
     the parser's imports load mujoco."""
+    if argv[:1] != ["play"] or "--record" in argv:
+        return
     from scheetah.play import has_display
 
-    if argv[:1] == ["play"] and "--record" not in argv and has_display():
+    if has_display():
         os.environ["MUJOCO_GL"] = "glfw"
         os.environ.pop("PYOPENGL_PLATFORM", None)
 
 
 def main(argv: list[str] | None = None) -> int:
-    _viewer_gl(sys.argv[1:] if argv is None else argv)
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    _viewer_gl(argv)
+    args = build_parser(argv).parse_args(argv)
     try:
         return args.func(args)
     except BrokenPipeError:  # output piped into `head` and closed: not an error
         sys.stderr = open(os.devnull, "w")  # noqa: SIM115
         return 0
     except (InputError, OSError) as exc:
-        print(f"scheetah {args.command}: error: {exc}", file=sys.stderr)
+        print(f"scheetah {_command_name(args)}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"scheetah {args.command}: interrupted", file=sys.stderr)
+        print(f"scheetah {_command_name(args)}: interrupted", file=sys.stderr)
         return 130
 
 

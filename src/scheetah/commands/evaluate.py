@@ -17,6 +17,7 @@ EXPERIMENTS: dict[str, tuple[str, str, tuple[str, ...] | None]] = {
     "turn": ("scheetah.eval.turn", "TurnConfig", ("in_place", "moving")),
     "figure8": ("scheetah.eval.figure8", "Figure8Config", ("1.0", "1.5", "2.0", "2.5")),
     "righting": ("scheetah.eval.righting", "RightingConfig", ("pitch90", "roll135_pitch45", "roll180")),
+    "robust": ("scheetah.eval.robust", "RobustConfig", ("summary",)),
 }  # fmt: skip
 """Each experiment: its module, its config class, the result keys printed (None: all)."""
 
@@ -136,3 +137,17 @@ def add_eval_parser(sub, parser_class) -> None:
     )
     add_config_args(righting, RightingConfig, choices={"engine": ("mujoco", "bullet")})
     righting.set_defaults(func=cmd_eval)
+
+    from scheetah.eval.robust import RobustConfig
+
+    robust = esub.add_parser(
+        "robust",
+        help="falls and speed under latency, a slippery floor and a command step (gallop or turn policy)",
+        description="Gallop policies at 3 and 6 m/s, turn policies at (1 m/s, 4 rad/s), each under: "
+        "nominal, 20 and 40 ms of action latency, floor friction 0.4 and 0.2, and a command given at once "
+        "(0 -> the fastest command). The command ramps at --accel and holds --hold-s; the last --window-s "
+        "is measured: falls out of --trials, mean speed of the robots that stayed up, diverged robots. "
+        "Writes results.json and robust.md.",
+    )
+    add_config_args(robust, RobustConfig)
+    robust.set_defaults(func=cmd_eval)

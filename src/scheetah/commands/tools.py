@@ -104,6 +104,14 @@ def cmd_model_info(args: argparse.Namespace) -> int:
 
 
 def add_tool_parsers(sub, parser_class) -> None:
+    """``render``, ``bench``, ``play`` and ``model``."""
+    add_render_parser(sub)
+    add_bench_parser(sub)
+    add_play_parser(sub)
+    add_model_parser(sub, parser_class)
+
+
+def add_render_parser(sub) -> None:
     from scheetah.render import RenderConfig
     from scheetah.robot.spec import VARIANTS
 
@@ -116,7 +124,10 @@ def add_tool_parsers(sub, parser_class) -> None:
     add_config_args(render, RenderConfig, choices={"robot": VARIANTS})
     render.set_defaults(func=cmd_render)
 
+
+def add_bench_parser(sub) -> None:
     from scheetah.bench import BenchConfig
+    from scheetah.robot.spec import VARIANTS
 
     bench = sub.add_parser(
         "bench",
@@ -129,6 +140,8 @@ def add_tool_parsers(sub, parser_class) -> None:
     bench.add_argument("--json", metavar="FILE", help="also write the results as flat JSON")
     bench.set_defaults(func=cmd_bench)
 
+
+def add_play_parser(sub) -> None:
     from scheetah.play import PlayConfig
 
     play = sub.add_parser(
@@ -139,6 +152,10 @@ def add_tool_parsers(sub, parser_class) -> None:
     )
     add_config_args(play, PlayConfig)
     play.set_defaults(func=cmd_play)
+
+
+def add_model_parser(sub, parser_class) -> None:
+    from scheetah.robot.spec import VARIANTS
 
     model = sub.add_parser("model", help="the robot model: export it, write its files, describe it")
     msub = model.add_subparsers(dest="model_command", required=True, parser_class=parser_class)

@@ -13,6 +13,10 @@ from pathlib import Path
 
 from scheetah.errors import UserError
 
+TASK_NAMES = ("gallop", "turn", "righting")
+"""``scheetah.tasks.TASKS``'s names, here so that ``train --help`` does not import the tasks (and
+torch); tests/test_help.py checks that the two agree."""
+
 RESUME_FIXED = ("set", "init_from", "init_from_rigid", "num_envs", "seed", "save_interval")
 """Options a resumed run cannot change: its config.json is the run's truth."""
 
@@ -219,7 +223,6 @@ def cmd_curves(args: argparse.Namespace) -> int:
 
 def add_train_parser(sub) -> None:
     from scheetah.robot.spec import VARIANTS
-    from scheetah.tasks import TASKS
 
     train = sub.add_parser(
         "train",
@@ -229,7 +232,7 @@ def add_train_parser(sub) -> None:
         "and at the end exported/policy.onnx + exported/policy.json). Any config field can be set with "
         "--set KEY=VALUE (see --print-config for the keys).",
     )
-    train.add_argument("task", nargs="?", choices=tuple(TASKS), help="gallop, turn or righting")
+    train.add_argument("task", nargs="?", choices=TASK_NAMES, help="gallop, turn or righting")
     train.add_argument(
         "--recipe", metavar="NAME", help="train a shipped policy from scratch: every stage of recipe NAME"
     )
@@ -290,6 +293,11 @@ def add_train_parser(sub) -> None:
 
 def add_run_parsers(sub) -> None:
     """``export`` and ``curves``: what is made from a finished or running run directory."""
+    add_export_parser(sub)
+    add_curves_parser(sub)
+
+
+def add_export_parser(sub) -> None:
     export_run = sub.add_parser(
         "export",
         help="make a policy folder from a run: ONNX + policy.json, checkpoint, config, commands, curves",
@@ -302,6 +310,8 @@ def add_run_parsers(sub) -> None:
     export_run.add_argument("--out", required=True, help="the policy folder to write")
     export_run.set_defaults(func=cmd_export)
 
+
+def add_curves_parser(sub) -> None:
     curves = sub.add_parser(
         "curves",
         help="plot a run's TensorBoard curves (rewards, curriculum) to a PNG and print its milestones",

@@ -29,6 +29,8 @@ class DomainRandConfig(C.Checked):
         "push_interval_s": C.span(C.positive),
         "push_velocity": C.non_negative,
         "latency_steps": C.span(C.between(0, 10)),
+        "bump_height": C.span(C.between(0, 0.1)),
+        "bump_count": C.between(1, 400),
     }
 
     friction: bool = True
@@ -63,6 +65,14 @@ class DomainRandConfig(C.Checked):
     paper. The policy still observes its own last action, not the delayed one."""
     latency_steps: tuple[int, int] = (0, 2)
     """Range of the per-robot action delay, control steps (at 50 Hz, 0-2 is 0-40 ms)."""
+    bumps: bool = False
+    """Uneven ground: ``bump_count`` box bumps 0.2 m square around each robot, each of a height
+    drawn from ``bump_height`` at every reset, travelling with the robot (``sim.terrain``). Off: a
+    flat floor, as in the paper."""
+    bump_height: tuple[float, float] = (0.0, 0.04)
+    """Range of a bump's height above the floor, m."""
+    bump_count: int = 25
+    """Bumps per robot, on a jittered grid 0.5 m apart (25: a 2.5 m square patch)."""
 
     @classmethod
     def off(cls) -> DomainRandConfig:
@@ -177,8 +187,8 @@ class EnvConfig(C.Checked):
     """Training iterations over which ``spine_assist_stiffness`` fades out."""
     hip_action_scale: float = spec.ACTION_SCALE["hip"]
     """Hip (abduction) target per unit action, rad (the release's 0.125; thigh, calf and spine keep
-    ``spec.ACTION_SCALE``). Exported in policy.json, which every evaluation reads it from. Session
-    8: the shipped turn policies run at 0.25 with no retraining turned 6.49 (spine) rad/s in place
+    ``spec.ACTION_SCALE``). Exported in policy.json, which every evaluation reads it from. Turn
+    policies trained at 0.125 and run at 0.25 with no retraining turned 6.49 (spine) rad/s in place
     against 5.52–5.79 at 0.125 (``training/README.md``)."""
     commands: CommandConfig = field(default_factory=CommandConfig)
     randomization: DomainRandConfig = field(default_factory=DomainRandConfig)

@@ -25,6 +25,7 @@ from scheetah.mdp.math import euler_quat, quat_mul, quat_rotate_inverse, random_
 from scheetah.mdp.state import FootTimers, State
 from scheetah.robot import spec
 from scheetah.sim.batch import BatchSim
+from scheetah.sim.terrain import BumpField
 
 TRACKING = (("lin", "track_lin_vel_xy_exp"), ("ang", "track_ang_vel_z_exp"))
 """The curriculum's two ranges and the tracking term that scores each."""
@@ -51,6 +52,7 @@ class LocomotionEnv(VecEnv):
         self.sim = BatchSim(
             cfg.robot, cfg.num_envs, nthread=cfg.threads or None, substeps=cfg.decimation,
             timestep=cfg.physics_dt, armature=cfg.armature,
+            bumps=cfg.randomization.bump_count if cfg.randomization.bumps else 0,
         )  # fmt: skip
         self.num_envs = cfg.num_envs
         self.joint_names = self.sim.joint_names
@@ -110,6 +112,7 @@ class LocomotionEnv(VecEnv):
         self._init_spine_assist()
         r = cfg.randomization
         self.delay = ActionDelay(n, a, r.latency_steps, self.generator) if r.latency else None
+        self.bumps = BumpField(n, r.bump_count, r.bump_height, self.np_rng) if r.bumps else None
         self.jumping = torch.zeros(n, dtype=torch.bool)
         """Robots whose current target was given at once (``commands.jump_fraction``)."""
         self._last_rec = np.zeros((n, cfg.decimation, self.sim.model.nsensordata))
@@ -133,6 +136,9 @@ class LocomotionEnv(VecEnv):
         )
         self._ctrl64[:] = targets.numpy()
         self.sim.ctrl[:] = self._ctrl64
+        if self.bumps is not None:
+            self.bumps.follow(self.sim.qpos[:, :2])
+            self.bumps.write(self.sim.mocap_pos)
         rec = self.sim.step()
         t0 = self.episode_length_buf.float() * self.dt
         self.episode_length_buf += 1
@@ -381,6 +387,9 @@ class LocomotionEnv(VecEnv):
         qadr = torch.from_numpy(self.sim.qadr)
         qpos[:, qadr] = torch.clamp(joints, lo[qadr - 7], hi[qadr - 7])
         self.sim.reset(ids.numpy(), qpos=qpos.numpy(), qvel=0.0)
+        if self.bumps is not None:
+            self.bumps.reset(ids.numpy(), qpos[:, :2].numpy())
+            self.bumps.write(self.sim.mocap_pos)
         self.feet.reset(ids)
         self.episode_length_buf[ids] = 0
         self.action[ids] = 0.0

@@ -47,15 +47,18 @@ PAPER = {
         },
     },
 }
-"""The paper's numbers (shared/reference/experiments.md); Isaac ">98 %" and "<1 %" as 0.98, 0.01."""
+"""The paper's numbers (``docs/paper.md``); Isaac ">98 %" and "<1 %" as 0.98, 0.01."""
 
-TASK_OF = {"speed": "gallop", "turn": "turn", "figure8": "turn", "righting": "righting"}
+TASK_OF = {"speed": "gallop", "turn": "turn", "figure8": "turn", "righting": "righting", "robust": "gallop",
+           "robust-turn": "turn"}  # fmt: skip
 PLOTS = {
     "speed": ["speed.png", "gait.png"],
     "turn": ["turn.png"],
     "figure8": ["figure8.png"],
     "righting": ["righting.png"],
 }
+MUJOCO_ONLY = ("figure8", "robust", "robust-turn")
+"""Experiments PyBullet does not run (their configs have no engine)."""
 
 
 @dataclass
@@ -65,7 +68,7 @@ class AllConfig(C.Checked):
     RULES = {
         "robot": C.one_of("", *spec.VARIANTS),
         "trials": C.non_negative,
-        "experiments": C.listed(str, choices=("speed", "turn", "figure8", "righting")),
+        "experiments": C.listed(str, choices=tuple(TASK_OF)),
         "engines": C.listed(str, choices=("mujoco", "bullet")),
     }
 
@@ -80,10 +83,11 @@ class AllConfig(C.Checked):
     """Folder for <experiment>-<robot>/results.json, the plots and report.md."""
     trials: int = 0
     """Trials per experiment; 0 uses each experiment's quick default (speed/turn 8, figure-8 8,
-    righting 100). The figure-8 ran 2 laps until session 10: one policy's 2 m/s path error
-    ranged 0.04-0.11 m between sets of 2-4 laps."""
-    experiments: str = "speed,turn,figure8,righting"
-    """Which experiments, comma-separated."""
+    righting 100, robust 4 per condition and command). The figure-8 takes 8 laps, not 2, because
+    one policy's 2 m/s path error ranged 0.04-0.11 m between sets of 2-4 laps."""
+    experiments: str = "speed,turn,figure8,righting,robust,robust-turn"
+    """Which experiments, comma-separated (robust: the gallop policies under latency, slippery floors
+    and a command step; robust-turn: the same on the turn policies)."""
     engines: str = "mujoco"
     """Engines, comma-separated: mujoco, bullet (PyBullet runs speed, turn and righting)."""
 
@@ -94,7 +98,7 @@ OUTPUTS = ("report.md", "righting-compare.png")
 
 def run_all(cfg: AllConfig, progress=print, bar: bool = False) -> Path:
     """Every experiment of ``cfg``; ``progress`` gets one line per case, ``bar`` draws progress bars."""
-    from scheetah.eval import figure8, out_folder, righting, speed, turn
+    from scheetah.eval import figure8, out_folder, righting, robust, speed, turn
     from scheetah.eval.progress import Bar
 
     makers = {
@@ -102,6 +106,9 @@ def run_all(cfg: AllConfig, progress=print, bar: bool = False) -> Path:
         "turn": (turn.TurnConfig, turn.evaluate, 8, turn.OUTPUTS),
         "figure8": (figure8.Figure8Config, figure8.evaluate, 8, figure8.OUTPUTS),
         "righting": (righting.RightingConfig, righting.evaluate, 100, righting.OUTPUTS),
+        # 4, not robust's own 8: 11 short batches per policy keep `eval all` quick
+        "robust": (robust.RobustConfig, robust.evaluate, 4, robust.OUTPUTS),
+        "robust-turn": (robust.RobustConfig, robust.evaluate, 4, robust.OUTPUTS),
     }
     from scheetah.policy import Policy, PolicyError
 
@@ -121,9 +128,11 @@ def run_all(cfg: AllConfig, progress=print, bar: bool = False) -> Path:
         if experiment not in makers:
             raise ValueError(f"unknown experiment {experiment!r}: choose from {', '.join(makers)}")
         config_cls, evaluate, trials, outputs = makers[experiment]
+        if experiment == "robust-turn" and cfg.policy:
+            continue  # one --policy: robust already picks its commands by the policy's task
         for engine in engines:
-            if engine == "bullet" and experiment == "figure8":
-                continue  # the paper's figure-8 is MuJoCo only
+            if engine == "bullet" and experiment in MUJOCO_ONLY:
+                continue  # the paper's figure-8 is MuJoCo only, and so are the robustness runs
             for robot in robots:
                 folder = Path(cfg.policy or Path(cfg.policies) / f"{TASK_OF[experiment]}-{robot}")
                 key = f"{experiment}-{robot}" + ("-bullet" if engine == "bullet" else "")
@@ -131,7 +140,7 @@ def run_all(cfg: AllConfig, progress=print, bar: bool = False) -> Path:
                 if not cfg.policy and not any((folder / n).exists() for n in ("policy.json", "policy.onnx")):
                     progress(f"{key}: no policy at {folder}")
                     continue
-                extra = {"engine": engine} if experiment != "figure8" else {}
+                extra = {"engine": engine} if experiment not in MUJOCO_ONLY else {}
                 run_cfg = config_cls(
                     policy=str(folder), trials=cfg.trials or trials, out=str(out / key), **extra
                 )
@@ -259,7 +268,7 @@ def _sideways(result: dict | None) -> tuple[float, float] | None:
 
 
 def _com_line(robot: str, result: dict | None) -> str | None:
-    """Where the centre of mass went in each sweep's fastest held turn (results from session 18 on)."""
+    """Where the centre of mass went in each sweep's fastest held turn (results that record ``com_speed``)."""
     parts = []
     for case, name in (("in_place", "in place"), ("moving", "at 1 m/s")):
         best = _fastest_held(result, case)
@@ -421,6 +430,7 @@ def render(results: dict, out: Path) -> str:
                 cells += [_num(x and x[case], "{:.0%}"), f"{p['mujoco']:.0%} / {p['isaac']:.0%}"]
             lines.append(f"| {label} | " + " | ".join(cells) + " |")
         lines += [""] + _plots(out, "righting", r)
+    lines += _robust_section(r)
     bullet = {k: v for k, v in r.items() if k.endswith("-bullet")}
     if bullet:
         lines += [
@@ -444,6 +454,46 @@ def render(results: dict, out: Path) -> str:
     for key, x in r.items():
         lines.append(f"- `{key}`: " + (f"[results.json]({key}/results.json)" if x else "no policy shipped"))
     return "\n".join(lines) + "\n"
+
+
+def _robust_section(r: dict) -> list[str]:
+    """The robustness tables (``eval robust``): each condition and command, spine and rigid side by
+    side, for the gallop policies and the turn policies; nothing when neither ran."""
+    from scheetah.eval.robust import report_rows
+
+    lines: list[str] = []
+    for prefix, task, speed in (("robust", "gallop", "v_x (m/s)"), ("robust-turn", "turn", "v_x / ω_z")):
+        found = [x for x in (r.get(f"{prefix}-spine"), r.get(f"{prefix}-rigid")) if x]
+        if not found:
+            continue
+        x = found[0]
+        trials = " / ".join(sorted({str(y["trials"]) for y in found}))
+        lines += [
+            f"### {task} policies",
+            "",
+            f"{trials} trials (robots) per row. The command ramps at {x['config']['accel']:g} m/s² (rad/s²) "
+            f"and holds, {x['seconds']:g} s in all (jump: the fastest command given at once); the mean "
+            f"speed is over the last {x['window_s']:g} s and the robots that did not fall.",
+            "",
+            f"| condition | command | spine falls | spine {speed} | rigid falls | rigid {speed} |",
+            "| --- | --- | --- | --- | --- | --- |",
+            *report_rows(r, prefix),
+            "",
+        ]
+        diverged = [f"{y['robot']} {row['condition']}" for y in found for row in y["rows"] if row["diverged"]]
+        if diverged:
+            lines += ["Diverged simulations (robots reset, not counted as falls): " + ", ".join(diverged), ""]
+    if not lines:
+        return []
+    return [
+        "## Robustness: latency, slippery floors, a command step",
+        "",
+        "Not the paper's experiment: action latency of 20 and 40 ms, floor friction 0.4 and 0.2 (the "
+        f"model's own is {spec.FRICTION:g}), and a command step; ground bumps are not run yet (a flat "
+        "floor only).",
+        "",
+        *lines,
+    ]
 
 
 def compare_righting(out: Path) -> Path | None:

@@ -82,7 +82,7 @@ def com_xy(model: mujoco.MjModel, data: mujoco.MjData, qpos: np.ndarray) -> np.n
 def com_path(robot: str, qpos_all: np.ndarray) -> np.ndarray:
     """``(T, N, 2)`` centre of mass of ``(T, N, nq)`` states. With the yaw spine bent the base (the
     front trunk) is up to 0.14 m beside it, so a pivot about a still centre of mass moves the base
-    forward: session 17 measured 0.7 m/s "in place" at 7.4 rad/s."""
+    forward: 0.7 m/s "in place" at 7.4 rad/s."""
     from scheetah.robot import build
 
     model = build.load_model(robot)
@@ -107,17 +107,24 @@ def friction_problem(friction: float) -> str | None:
 
 def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, wz: float, accel: float,
              seed: int = 0, threads: int = 0, observation_noise: bool = True,
-             friction: float = spec.FRICTION) -> LocomotionEnv:  # fmt: skip
+             friction: float = spec.FRICTION, latency_steps: int = 0,
+             jump: bool = False) -> LocomotionEnv:  # fmt: skip
     """The training env with no randomisation, commands fixed at (vx, vy, wz) and ramped at ``accel``,
-    on a floor of foot-floor friction coefficient ``friction`` (the model's own by default)."""
+    on a floor of foot-floor friction coefficient ``friction`` (the model's own by default).
+    ``latency_steps``: every robot's actions reach its motors that many control steps late;
+    ``jump``: every target is given at once instead of through the ramp (``eval robust``)."""
     commands = CommandConfig(
         lin_vel_x=(vx, vx), lin_vel_y=(vy, vy), ang_vel_z=(wz, wz), resample_s=1e9, small_lin=0.0,
         standing_fraction=0.0, ramp=True, lin_accel=(accel, accel), yaw_accel=(accel, accel),
+        jump_fraction=1.0 if jump else 0.0,
     )  # fmt: skip
+    randomization = floor(friction)
+    if latency_steps:
+        randomization.latency, randomization.latency_steps = True, (latency_steps, latency_steps)
     cfg = EnvConfig(
         robot=policy.robot, num_envs=robots, threads=threads, seed=seed, episode_length_s=seconds + 1.0,
         hip_action_scale=policy.hip_action_scale, **policy.physics,
-        commands=commands, randomization=floor(friction), joint_noise=0.0, random_heading=False,
+        commands=commands, randomization=randomization, joint_noise=0.0, random_heading=False,
         observation_noise=observation_noise,
     )  # fmt: skip
     return LocomotionEnv(cfg)
@@ -226,8 +233,8 @@ def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, wid
 
     model = build.load_model(robot)
     # Software rendering (EGL on the CPU): a 1024 shadow map, no multisampling and no floor
-    # reflection take 87 ms a frame against 336 with the model's 4096 / 4 / reflection (measured
-    # at 480 x 360, session 18), so the eight videos of `eval all` no longer take minutes.
+    # reflection take 87 ms a frame against 336 with the model's 4096 / 4 / reflection (at
+    # 480 x 360), so the eight videos of `eval all` take seconds, not minutes.
     model.vis.quality.shadowsize, model.vis.quality.offsamples = 1024, 0
     data = mujoco.MjData(model)
     cam = mujoco.MjvCamera()

@@ -8,8 +8,8 @@ the forward speed within ``forward_tolerance`` of its command. A trial's
 maximum is its highest held yaw rate (each target is its own run from a stand, so a miss at a
 lower target does not stop it); the result is the median over trials, for v_x = 0 (``in_place``)
 and v_x = ``moving_vx`` (``moving``). Left turns (positive ω_z) unless ``direction`` is ``right``:
-the policies are not symmetric (a gallop has a lead leg), and session 9 measured the rigid turn
-policy at 5.0 rad/s to the left and 6.7 to the right in place."""
+the policies are not symmetric (a gallop has a lead leg): a rigid turn policy trained without
+the left-right mirror turned 5.0 rad/s to the left and 6.7 to the right in place."""
 
 from __future__ import annotations
 
@@ -64,9 +64,8 @@ class TurnConfig(C.Checked):
     """The moving case holds a target only if the mean forward speed (base frame) over the window
     is within this fraction of ``moving_vx``: the paper turns "while tracking v_x = 1 m/s". Without
     it a policy that gives up its forward speed to turn faster scores an in-place turn as a moving
-    one (the rigid turn pair shipped in session 11 held 4.97 rad/s 'at 1 m/s' moving at 0.60 m/s,
-    and a session-13 pilot 6.66 at 0.27 m/s). Negative: no forward test (the protocol before
-    session 13)."""
+    one (one rigid turn policy held 4.97 rad/s 'at 1 m/s' moving at 0.60 m/s, another 6.66 at
+    0.27 m/s). Negative: no forward test."""
     direction: str = "left"
     """Turn direction, left (positive yaw-rate commands, the default) or right (negative ones;
     yaw rates are then reported as positive numbers)."""
@@ -79,8 +78,8 @@ class TurnConfig(C.Checked):
     steady_s: float = 0.5
     """The steadiness test averages the yaw rate over this long before taking its spread: the
     front trunk's yaw rate swings by about a fifth of its mean within every stride of a spine
-    bound while its 0.5 s average varies by 0.03-0.06 of it (measured at 1 m/s on the turn-spine
-    shipped until session 7); 0 compares the raw control-step samples."""
+    bound while its 0.5 s average varies by 0.03-0.06 of it (measured at 1 m/s on a spine turn
+    policy trained on the spine robot, not transplanted from the rigid one); 0 compares the raw control-step samples."""
     seed: int = 0
     """Seed of the observation noise."""
     batch: int = 4

@@ -43,7 +43,8 @@ def ang_vel_z_error_l1(s: State) -> torch.Tensor:
 
 def lin_vel_x_error_l1(s: State) -> torch.Tensor:
     """|v*_x - v_x|, m/s: not a paper term, the forward counterpart of ``ang_vel_z_error_l1``. At an
-    8 m/s command the session-16 gallop pair's kernel (std 0.8) pays 0.04/s (spine, 6.28 m/s) and
+    8 m/s command the kernel (std 0.8) of a gallop pair before the noise-floor stages (stage 7 of
+    ``policies/gallop-spine/README.md``, stage 2 of gallop-rigid's) pays 0.04/s (spine, 6.28 m/s) and
     0.30/s (rigid, 6.65 m/s) and gains about 0.3/s per m/s more: a policy that far short of its
     command is hardly paid to run faster. This penalty pays the same for every m/s gained.
     ``scripts/motor_limits.py``: given stronger legs the rigid's gallop runs faster, the spine's
@@ -187,8 +188,8 @@ def spine_undulation(
 def spine_pitch_extension(s: State, limit: float = 0.15) -> torch.Tensor:
     """max(0, θ_pitch - limit): how far the pitch spine extends past ``limit`` in any phase (L1, so
     that a brief overshoot costs as much per radian as a long one). Not in the paper, whose eq. (6)
-    penalises extension only while the legs' phase asks for extension (s > 0); measured on the
-    session-15 gallop-spine pilot at 6 m/s, every step past 0.24 rad fell in the flexion phase
+    penalises extension only while the legs' phase asks for extension (s > 0); measured on a
+    gallop-spine trained without this term at 6 m/s, every step past 0.24 rad fell in the flexion phase
     (s < 0), where eq. (6) is silent, and those overshoots set the gallop's extension peak. Off
     (weight 0) unless set; the paper's gallop spans about [-0.6, 0.3] rad."""
     return (s.joint_pos[:, _joint(s, "pitch_spine")] - limit).clamp_min(0.0)
@@ -214,8 +215,8 @@ def spine_yaw_bend(
     during fast turns"). The demand is the commanded v*_x |ω*_z|; above ``demand_low`` the target
     bend θ* grows linearly to ``angle`` at ``demand_high``, into the turn (negative for a left
     turn, as in :func:`spine_steering`). In place (v*_x = 0) and on the figure-8's arcs at 2 m/s
-    (4 m/s²) it is silent. Why: the session-18 turn-spine with its yaw target pushed 0.8 rad into the
-    turn turns 6.3-6.4 rad/s at (1 m/s, 5-8 rad/s) with the front trunk at 0.93 m/s, against 4.4 at
+    (4 m/s²) it is silent. Why: the turn-spine of stage 8 (``policies/turn-spine/README.md``) with
+    its yaw target pushed 0.8 rad into the turn turns 6.3-6.4 rad/s at (1 m/s, 5-8 rad/s) with the front trunk at 0.93 m/s, against 4.4 at
     0.79 unbent (scripts/turn_offset.py), but PPO does not find that bend from the unbent policy."""
     theta = s.joint_pos[:, _joint(s, "yaw_spine")]
     w = s.command[:, 2]

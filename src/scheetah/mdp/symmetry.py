@@ -5,8 +5,8 @@ absolute touchdown offsets, the spine steering reward the signs of the yaw joint
 command), so the mirror image of a good state-action pair is a good one. rsl-rl's symmetry
 extension (Mittal et al., ICRA 2024) uses :func:`mirror` to add the mirrored samples to every PPO
 mini-batch (``ppo.symmetry_augmentation``) or to penalise a policy that is not its own mirror image
-(``ppo.mirror_loss_coef``). Without it a gallop keeps one lead leg and the turns are lopsided: the
-shipped turn policies of session 9 turn right and left at different rates.
+(``ppo.mirror_loss_coef``). Without it a gallop keeps one lead leg and the turns are lopsided:
+turn policies trained without it turn right and left at different rates.
 
 Under the reflection y -> -y a vector keeps its x and z and flips y; an angular velocity (an axial
 vector) flips x and z and keeps y. So the hips (x axes) and the yaw (z) and roll (x) spine joints

@@ -1,8 +1,8 @@
 """The S-Cheetah robot in numbers: the one place every model (MJCF, URDF, spine, rigid) comes from.
 
 Units are SI (metres, kilograms, radians, seconds). Frames: x forward, y left, z up, every joint
-at zero angle. Numbers come from ``shared/reference/robot.md`` (the paper and the authors' public
-release); where this file had to choose something the reference does not fix, the comment says so.
+at zero angle. Numbers come from the paper and the authors' public release (``docs/paper.md``);
+where this file had to choose something they do not fix, the comment says so.
 
 Sign conventions (right-hand rule about the joint axis, child relative to parent):
 

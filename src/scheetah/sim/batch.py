@@ -39,12 +39,13 @@ class BatchSim:
         substeps: int = 4,
         timestep: float | None = None,
         armature: float | None = None,
+        bumps: int = 0,
     ):
         spec.check_variant(robot)
         if num_envs < 1:
             raise ValueError(f"num_envs must be at least 1, got {num_envs}")
         self.robot = robot
-        self.model = build.load_model(robot)
+        self.model = build.load_model(robot, bumps)
         m = self.model
         if timestep is not None:
             m.opt.timestep = timestep
@@ -59,6 +60,7 @@ class BatchSim:
         self.qvel = self.batch.bind("qvel")
         self.ctrl = self.batch.bind("ctrl")
         self.actuator_force = self.batch.bind("actuator_force")
+        self.mocap_pos = self.batch.bind("mocap_pos") if bumps else None
         m = self.model
         self.joint_names = spec.joint_names(robot)
         self.qadr = np.array([m.joint(n).qposadr[0] for n in self.joint_names])

@@ -45,7 +45,7 @@ class TaskConfig(C.Checked):
     moments and the adaptive learning rate, so that a fine-tune of the same task goes on from where
     that run was instead of from a fresh Adam at ``ppo.learning_rate`` (1e-3, about 100 times the
     rate the adaptive schedule holds late in a gallop run). Set with ``--set init_optimizer=true``.
-    Session 15: three ``--init-from`` runs from one 6.08 m/s gallop fell to about 4.5 m/s within 25
+    Three ``--init-from`` runs from one 6.08 m/s gallop fell to about 4.5 m/s within 25
     iterations while ``--resume`` of the same checkpoint kept 5.98."""
     init_from_rigid: bool = False
     """``init_from`` is a rigid-trunk checkpoint starting a spine run (``train.transplant``): the
@@ -118,8 +118,8 @@ def turn(robot: str) -> TaskConfig:
     rewards["spine_yaw_bend"] = R.RewardTerm(R.spine_yaw_bend, 0.0)
     # A second, narrow yaw-rate kernel (off unless its weight is set). The wide one (std 1.6 in the
     # shipped turn runs) keeps a gradient at an 8 rad/s command but is nearly flat near the target:
-    # a 0.4 rad/s shortfall costs 6 % of it, and the session-8 spine turned 1.57 rad/s at 2 m/s for
-    # a 2 rad/s command while turning 1.77 when asked for 3.
+    # a 0.4 rad/s shortfall costs 6 % of it, and a spine turn policy trained on the wide kernel
+    # alone turned 1.57 rad/s at 2 m/s for a 2 rad/s command while turning 1.77 when asked for 3.
     rewards["track_ang_vel_z_fine"] = R.RewardTerm(R.track_ang_vel_z_exp, 0.0, {"std": 0.4})
     # A narrow forward-velocity kernel (off unless its weight is set), the counterpart of the
     # narrow yaw one: the wide kernel (std 0.8) prices a 0.3 m/s shortfall at 13 % of its weight,
@@ -131,7 +131,8 @@ def turn(robot: str) -> TaskConfig:
     # g·w/h of its stance (scripts/turn_grip.py); a lower base raises that limit.
     rewards["base_height_exp"] = R.RewardTerm(R.base_height_exp, 0.0, {"target": 0.30, "std": 0.1})
     # A bank (off unless its weight is set): the same load limit, raised by leaning the trunk into
-    # the turn instead of lowering it; at (1, 5) the session-18 turn-spine banks its front trunk 0-4°
+    # the turn instead of lowering it; at (1, 5) the turn-spine of stage 8 (policies/turn-spine/
+    # README.md) banks its front trunk 0-4°
     # where a coordinated turn banks 24°. A wide kernel (std 0.25 in sin φ, about 14°), so a level
     # trunk there still earns 7 % of it and a half-way bank 50 %.
     rewards["bank_into_turn"] = R.RewardTerm(R.bank_into_turn, 0.0, {"std": 0.25})

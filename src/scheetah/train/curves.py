@@ -32,7 +32,7 @@ def milestones(run_dir: Path, scalars: dict[str, list[tuple[int, float]]] | None
     """For each milestone, the first iteration whose curriculum range reaches it (the range grows
     only while tracking holds its threshold, 80 % linear, 60 % angular), the policy steps up to and
     including that iteration and the training hours (collection + learning time, so pauses between
-    resumed sessions do not count). Only milestones within the task's full command range are
+    resumed runs do not count). Only milestones within the task's full command range are
     listed; a warm-started run counts from its own first iteration. A milestone not reached has
     ``iteration`` None."""
     scalars = read_scalars(run_dir) if scalars is None else scalars

@@ -1,0 +1,66 @@
+"""Uneven ground: box bumps a few centimetres high around each robot, its own per simulation.
+
+Each robot of a batch has ``count`` bumps (mocap boxes of ``build.BUMP_HALF_SIZE``) on a jittered
+grid of ``spacing`` around it, each of a height drawn at every reset. The patch travels with the
+robot: a bump left more than half the patch behind reappears half a patch ahead (the grid wraps
+around the robot), so a robot that gallops 160 m in an episode meets bumps all the way while the
+simulation holds only ``count`` of them. The bumps within ``clear_radius`` of a robot's reset
+position start flat, so that no foot starts inside one.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from scheetah.robot.build import BUMP_HALF_SIZE
+
+
+class BumpField:
+    """Bump positions and heights for ``num_envs`` robots, written into the batch's ``mocap_pos``."""
+
+    def __init__(
+        self,
+        num_envs: int,
+        count: int,
+        height: tuple[float, float],
+        rng: np.random.Generator,
+        spacing: float = 0.5,
+        clear_radius: float = 0.5,
+    ):
+        self.side = math.ceil(math.sqrt(count))
+        self.count, self.spacing, self.clear_radius = count, spacing, clear_radius
+        self.extent = self.side * spacing
+        """Width of the square patch the bumps wrap around in, m."""
+        self.height = height
+        self.rng = rng
+        grid = (np.arange(self.side) + 0.5) * spacing - self.extent / 2
+        gx, gy = np.meshgrid(grid, grid, indexing="ij")
+        self._grid = np.stack([gx.ravel(), gy.ravel()], axis=1)[:count]
+        self.xy = np.zeros((num_envs, count, 2))
+        self.top = np.zeros((num_envs, count))
+        """Height of each bump's top above the floor, m."""
+
+    def reset(self, ids: np.ndarray, centre: np.ndarray) -> None:
+        """New bumps for robots ``ids`` around their reset positions ``centre`` ``(k, 2)``."""
+        k = len(ids)
+        if k == 0:
+            return
+        jitter = self.rng.uniform(-0.25, 0.25, size=(k, self.count, 2)) * self.spacing
+        offsets = self._grid[None] + jitter
+        self.xy[ids] = centre[:, None, :] + offsets
+        top = self.rng.uniform(*self.height, size=(k, self.count))
+        top[np.linalg.norm(offsets, axis=2) < self.clear_radius] = 0.0
+        self.top[ids] = top
+
+    def follow(self, robot_xy: np.ndarray) -> None:
+        """Wrap every bump into the patch centred on its robot ``(num_envs, 2)``."""
+        half = self.extent / 2
+        rel = self.xy - robot_xy[:, None, :]
+        self.xy = robot_xy[:, None, :] + (rel + half) % self.extent - half
+
+    def write(self, mocap_pos: np.ndarray) -> None:
+        """Place the boxes: each sunk so that its top stands ``top`` above the floor."""
+        mocap_pos[:, : self.count, :2] = self.xy
+        mocap_pos[:, : self.count, 2] = self.top - BUMP_HALF_SIZE[2]
