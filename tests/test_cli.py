@@ -93,7 +93,13 @@ def test_every_subcommand_has_help(capsys):
 
 def test_committed_models_are_generated_from_the_spec():
     """models/ is derived: edit src/scheetah/robot/spec.py, then run `scheetah model write`."""
-    for rel, text in model_files().items():
+    files = model_files()
+    for robot in ("spine", "rigid"):  # each folder as Menagerie's: scene, MJCF, URDF and a README
+        folder = f"scheetah_{robot}"
+        names = {"scene.xml", f"{folder}.xml", f"{folder}.urdf", "README.md"}
+        assert {f"{folder}/{n}" for n in names} <= set(files), folder
+    assert "19.72 kg" in files["scheetah_spine/README.md"]
+    for rel, text in files.items():
         path = REPO / "models" / rel
         assert path.exists(), f"{path} missing: run `scheetah model write`"
         assert path.read_text() == text, f"{path} is stale: run `scheetah model write`"
@@ -103,3 +109,13 @@ def test_committed_scene_loads_by_include():
     for robot in ("spine", "rigid"):
         model = mujoco.MjModel.from_xml_path(str(REPO / "models" / f"scheetah_{robot}" / "scene.xml"))
         assert model.nkey == 1
+
+
+def test_errors_name_the_whole_subcommand(tmp_path, capsys):
+    for args, prefix in (
+        (["eval", "track", "--policy", str(tmp_path / "nowhere")], "scheetah eval track: error: "),
+        (["model", "export", "--out", str(tmp_path)], "scheetah model export: error: "),
+        (["export", str(tmp_path / "no-run"), "--out", str(tmp_path / "p")], "scheetah export: error: "),
+    ):
+        assert main(args) == 2, args
+        assert capsys.readouterr().err.startswith(prefix), args

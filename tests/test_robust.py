@@ -53,7 +53,7 @@ def test_every_condition_is_run_and_written(quick):
     ]
     for r in rows:
         assert r["trials"] == 2 and 0 <= r["falls"] <= 2 and 0 <= r["diverged"] <= 2
-        assert r["up"] == 2 - r["falls"] - r["diverged"]
+        assert 0 <= r["up"] <= 2 - max(r["falls"], r["diverged"])  # a robot may fall, then diverge
         # holding the default pose runs nowhere, whatever the command (in 0.7 s it is still settling
         # from the reset's drop: up to 0.24 m/s of sway on the slippery floors)
         assert r["mean_vx"] is None if r["up"] == 0 else abs(r["mean_vx"]) < 0.5

@@ -205,7 +205,7 @@ def test_a_new_run_refused_while_it_is_set_up_leaves_no_folder(tmp_path, capsys,
 def test_runs_started_in_the_same_second_get_their_own_folders(tmp_path, monkeypatch):
     import datetime
 
-    from scheetah.commands.train import new_run_dir
+    from scheetah.train.folders import new_run_dir
 
     class Frozen(datetime.datetime):
         @classmethod

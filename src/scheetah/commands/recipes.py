@@ -41,7 +41,7 @@ def _run_options(cfg, options: dict) -> None:
 
 def _train_stage(recipe: rc.Recipe, index: int, robot: str, seed: int, smoke: bool, recipe_dir: Path,
                  show_progress: bool, options: dict) -> Path:  # fmt: skip
-    from scheetah.commands.train import _record
+    from scheetah.train.folders import record
     from scheetah.train.run import load_run_config, train
 
     stage = recipe.stages[index]
@@ -52,14 +52,14 @@ def _train_stage(recipe: rc.Recipe, index: int, robot: str, seed: int, smoke: bo
     if (run_dir / "config.json").is_file():
         cfg = load_run_config(run_dir)
         train(
-            cfg, run_dir, resume=True, show_progress=show_progress, on_ready=lambda: _record(run_dir, cfg, 0)
+            cfg, run_dir, resume=True, show_progress=show_progress, on_ready=lambda: record(run_dir, cfg, 0)
         )
         return run_dir
     shutil.rmtree(run_dir, ignore_errors=True)  # stopped before its first check passed: nothing to keep
     run_dir.mkdir(parents=True)
     cfg = rc.stage_config(recipe, index, robot, seed, smoke, recipe_dir)
     _run_options(cfg, options)
-    train(cfg, run_dir, show_progress=show_progress, on_ready=lambda: _record(run_dir, cfg, 0))
+    train(cfg, run_dir, show_progress=show_progress, on_ready=lambda: record(run_dir, cfg, 0))
     return run_dir
 
 
@@ -119,8 +119,8 @@ def run(recipe_dir: Path, show_progress: bool = True, options: dict | None = Non
 
 def cmd_recipe(args: argparse.Namespace) -> int:
     from scheetah.checks import writable_dir
-    from scheetah.commands.train import new_run_dir
     from scheetah.errors import UserError
+    from scheetah.train.folders import new_run_dir
 
     fixed = ("set", "init_from", "init_from_rigid", "iterations", "num_envs", "save_interval")
     if args.resume:

@@ -8,7 +8,6 @@ import os
 import sys
 from pathlib import Path
 
-from scheetah.commands.train import _write_atomic
 from scheetah.config import add_config_args, config_from_args
 from scheetah.errors import UserError
 
@@ -66,10 +65,11 @@ def cmd_play(args: argparse.Namespace) -> int:
 def cmd_model_export(args: argparse.Namespace) -> int:
     from scheetah.checks import writable_file
     from scheetah.robot import robot_urdf, scene_mjcf
+    from scheetah.train.folders import write_atomic
 
     out = writable_file(args.out, "--out")
     text = scene_mjcf(args.robot) if args.format == "mjcf" else robot_urdf(args.robot)
-    _write_atomic(out, text)
+    write_atomic(out, text)
     print(out)
     return 0
 
@@ -174,7 +174,7 @@ def add_model_parser(sub, parser_class) -> None:
 
     write = msub.add_parser(
         "write",
-        help="regenerate the committed model folders (robot.xml, scene.xml, robot.urdf per variant)",
+        help="regenerate the committed model folders (MJCF, scene, URDF and README per variant)",
     )
     write.add_argument("--dir", default="models", help="where the model folders go (default: models)")
     write.set_defaults(func=cmd_model_write)

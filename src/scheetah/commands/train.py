@@ -3,12 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
 import os
-import shlex
 import shutil
-import sys
 from pathlib import Path
 
 from scheetah.errors import UserError
@@ -92,37 +89,10 @@ def train_config(args: argparse.Namespace):
     return cfg
 
 
-def new_run_dir(log_dir: Path, name: str) -> Path:
-    """A run directory of its own: ``NAME-<stamp>``, with ``-2``, ``-3``, ... for runs started in
-    the same second (``mkdir`` is atomic, so two processes never take the same one)."""
-    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
-    log_dir.mkdir(parents=True, exist_ok=True)
-    for n in range(1, 1000):
-        run_dir = log_dir / (f"{name}-{stamp}" if n == 1 else f"{name}-{stamp}-{n}")
-        try:
-            run_dir.mkdir()
-            return run_dir
-        except FileExistsError:
-            continue
-    raise UserError(f"--log-dir {log_dir}: no free run directory name for {name}-{stamp}")
-
-
-def _record(run_dir: Path, cfg, rank: int) -> None:
-    """Write config.json and append the command line to commands.txt: done only once the run has
-    passed every check, so a refused command changes nothing in the run directory."""
-    from scheetah.train.run import config_to_dict
-
-    if rank != 0:
-        return
-    _write_atomic(run_dir / "config.json", json.dumps(config_to_dict(cfg), indent=2))
-    with open(run_dir / "commands.txt", "a") as log:  # the exact commands that made this run
-        stamp = datetime.datetime.now().isoformat(timespec="seconds")
-        log.write(f"{stamp}  scheetah {' '.join(shlex.quote(a) for a in sys.argv[1:])}\n")
-
-
 def cmd_train(args: argparse.Namespace) -> int:
     from scheetah.checks import writable_dir
     from scheetah.commands import recipes
+    from scheetah.train.folders import new_run_dir, record
     from scheetah.train.run import config_to_dict, train
 
     if args.list_recipes:
@@ -154,7 +124,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     try:
         out = train(
             cfg, run_dir, resume=bool(args.resume), show_progress=not args.no_progress,
-            on_ready=lambda: _record(run_dir, cfg, rank),
+            on_ready=lambda: record(run_dir, cfg, rank),
         )  # fmt: skip
     except KeyboardInterrupt as exc:
         print(
@@ -169,13 +139,6 @@ def cmd_train(args: argparse.Namespace) -> int:
     if rank == 0:
         print(f"policy: {out / 'policy.onnx'}\nlayout: {out / 'policy.json'}")
     return 0
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_text(text)
-    tmp.replace(path)
 
 
 def cmd_export(args: argparse.Namespace) -> int:

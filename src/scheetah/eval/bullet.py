@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from scheetah.eval.rollout import Trace
+from scheetah.eval.rollout import Trace, righted
 from scheetah.policy import Policy
 from scheetah.robot import spec
 from scheetah.robot.build import robot_urdf
@@ -223,8 +223,6 @@ def run(policy: Policy, trials: int, seconds: float, vx: float, vy: float, wz: f
 def drop(policy: Policy, trials: int, seconds: float, height: float, roll: float, pitch: float,
          noise_deg: float, seed: int = 0, tick=None) -> dict:  # fmt: skip
     """The righting protocol in PyBullet: success per trial."""
-    from scheetah.eval.righting import success
-
     rng = np.random.default_rng(seed)
     touched, gz, feet = np.zeros(trials, bool), np.zeros(trials), np.zeros(trials)
     for trial in range(trials):
@@ -245,5 +243,5 @@ def drop(policy: Policy, trials: int, seconds: float, height: float, roll: float
         gz[trial] = _rotate_inverse(quat, [0.0, 0.0, -1.0])[2]
         feet[trial] = last[-1].sum() if last is not None else 0
         robot.close()
-    ok = success(touched, gz, feet)
+    ok = righted(touched, gz, feet)
     return {"success": float(ok.mean()), "successes": int(ok.sum()), "trunk_touched": int(touched.sum())}

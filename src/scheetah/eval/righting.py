@@ -10,7 +10,6 @@ link touched the floor at any time.
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -22,6 +21,7 @@ from scheetah.envs.config import DomainRandConfig, EnvConfig
 from scheetah.envs.locomotion import LocomotionEnv
 from scheetah.eval import out_folder
 from scheetah.eval.progress import start
+from scheetah.eval.rollout import righted as success
 from scheetah.mdp.commands import CommandConfig
 from scheetah.policy import Policy, resolve
 from scheetah.robot import spec
@@ -71,12 +71,6 @@ class RightingConfig(C.Checked):
     def problem(self) -> str | None:
         """What is wrong with these settings beyond their values (construction checks those)."""
         return None
-
-
-def success(trunk_touched: np.ndarray, gravity_z_end: np.ndarray, feet_down_end: np.ndarray) -> np.ndarray:
-    """The protocol's verdict per trial: never a trunk or spine-link contact, upright within 25°
-    (g_z in the base frame below -cos 25°) and at least three feet on the floor at the end."""
-    return ~trunk_touched & (gravity_z_end < -math.cos(math.radians(25.0))) & (feet_down_end >= 3)
 
 
 def drop(policy: Policy, cfg: RightingConfig, roll: float, pitch: float, tick=None) -> dict:

@@ -240,7 +240,7 @@ def table(result: dict) -> str:
         f"# Robustness: {result['robot']} {result['task']} policy",
         "",
         f"Policy `{result['policy']}`, {result['trials']} trials per row; the command ramps at "
-        f"{result['config']['accel']:g} m/s² (jump: given at once) and holds, {result['seconds']:g} s "
+        f"{result['config']['accel']:g} m/s² and rad/s² (jump: given at once) and holds, {result['seconds']:g} s "
         f"in all; the last {result['window_s']:g} s is measured, over the robots that did not fall.",
         "",
         f"| condition | command | falls/trials | {speed} | diverged |",

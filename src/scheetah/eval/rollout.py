@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -252,3 +253,10 @@ def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, wid
             frames.append(renderer.render().copy())
     iio.imwrite(path, np.stack(frames), plugin="FFMPEG", fps=fps, codec="libx264", macro_block_size=1)
     return path
+
+
+def righted(trunk_touched: np.ndarray, gravity_z_end: np.ndarray, feet_down_end: np.ndarray) -> np.ndarray:
+    """The righting protocol's verdict per trial, in either engine: never a trunk or spine-link
+    contact, upright within 25° (g_z in the base frame below -cos 25°) and at least three feet on
+    the floor at the end."""
+    return ~trunk_touched & (gravity_z_end < -math.cos(math.radians(25.0))) & (feet_down_end >= 3)

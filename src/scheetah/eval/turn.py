@@ -79,7 +79,8 @@ class TurnConfig(C.Checked):
     """The steadiness test averages the yaw rate over this long before taking its spread: the
     front trunk's yaw rate swings by about a fifth of its mean within every stride of a spine
     bound while its 0.5 s average varies by 0.03-0.06 of it (measured at 1 m/s on a spine turn
-    policy trained on the spine robot, not transplanted from the rigid one); 0 compares the raw control-step samples."""
+    policy trained on the spine robot, not transplanted from the rigid one); 0 compares the raw
+    control-step samples."""
     seed: int = 0
     """Seed of the observation noise."""
     batch: int = 4

@@ -216,8 +216,9 @@ def spine_yaw_bend(
     bend θ* grows linearly to ``angle`` at ``demand_high``, into the turn (negative for a left
     turn, as in :func:`spine_steering`). In place (v*_x = 0) and on the figure-8's arcs at 2 m/s
     (4 m/s²) it is silent. Why: the turn-spine of stage 8 (``policies/turn-spine/README.md``) with
-    its yaw target pushed 0.8 rad into the turn turns 6.3-6.4 rad/s at (1 m/s, 5-8 rad/s) with the front trunk at 0.93 m/s, against 4.4 at
-    0.79 unbent (scripts/turn_offset.py), but PPO does not find that bend from the unbent policy."""
+    its yaw target pushed 0.8 rad into the turn turns 6.3-6.4 rad/s at (1 m/s, 5-8 rad/s) with the
+    front trunk at 0.93 m/s, against 4.4 at 0.79 unbent (scripts/turn_offset.py), but PPO does not
+    find that bend from the unbent policy."""
     theta = s.joint_pos[:, _joint(s, "yaw_spine")]
     w = s.command[:, 2]
     demand = s.command[:, 0].clamp_min(0.0) * w.abs()

@@ -25,88 +25,22 @@ from rsl_rl.runners import OnPolicyRunner
 
 from scheetah import checkpoint
 from scheetah.envs.locomotion import LocomotionEnv
-from scheetah.errors import InputError
 from scheetah.mdp import observations as obs_layout
-from scheetah.mdp import rewards as R
 from scheetah.robot import spec
 from scheetah.tasks import TaskConfig
+from scheetah.train.config_io import (  # noqa: F401 - the run's config API, also importable from here
+    TrainError,
+    config_from_dict,
+    config_to_dict,
+    load_run_config,
+)
 from scheetah.train.ppo import PPOConfig, train_cfg
 
 CHECKPOINT = re.compile(r"model_(\d+)\.pt$")
 
 
-class TrainError(InputError):
-    """A problem with the user's input (bad run directory, wrong checkpoint): one line, exit 2."""
-
-
 class _Stop(Exception):
     pass
-
-
-# --- configs as JSON ---------------------------------------------------------------------------
-
-
-def config_to_dict(cfg: TaskConfig) -> dict:
-    """The resolved config as JSON-able data (reward functions by name)."""
-    d = dataclasses.asdict(dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, rewards={})))
-    d["env"]["rewards"] = {
-        name: {"func": t.func.__name__, "weight": t.weight, "params": dict(t.params)}
-        for name, t in cfg.env.rewards.items()
-    }
-    return d
-
-
-def _from_dict(cls, data: dict, path: str = ""):
-    from scheetah.checks import ConfigError
-
-    kwargs = {}
-    hints = {f.name: f for f in dataclasses.fields(cls)}
-    for key, value in data.items():
-        if key not in hints:
-            raise TrainError(f"config.json: unknown field {key!r} in {cls.__name__}")
-        f = hints[key]
-        default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc]
-        if dataclasses.is_dataclass(default) and isinstance(value, dict):
-            kwargs[key] = _from_dict(type(default), value, f"{path}{key}.")
-        elif isinstance(default, tuple) and isinstance(value, list):
-            kwargs[key] = tuple(value)
-        else:
-            kwargs[key] = value
-    try:  # the constructors check every value, as for a config built any other way
-        return cls(**kwargs)
-    except ConfigError as exc:
-        raise TrainError(f"config.json: {path}{exc.field} {exc.value!r}: {exc.why}") from None
-
-
-def config_from_dict(data: dict) -> TaskConfig:
-    """Inverse of :func:`config_to_dict`, checked as construction checks a config; a reward term
-    names a public function of ``scheetah.mdp.rewards``."""
-    import inspect
-
-    from scheetah.checks import ConfigError, check_field
-
-    data = json.loads(json.dumps(data))
-    rewards = data["env"].pop("rewards")
-    cfg = _from_dict(TaskConfig, data)
-    terms = {}
-    for name, t in rewards.items():
-        if not isinstance(t, dict) or not isinstance(t.get("params"), dict):
-            raise TrainError(f"config.json: env.rewards.{name}: needs func, weight and params")
-        func = t["func"]
-        # only the module's own public functions: getattr alone would take np or RewardTerm too
-        func = vars(R).get(func) if isinstance(func, str) and not func.startswith("_") else None
-        if not inspect.isfunction(func) or func.__module__ != R.__name__:
-            raise TrainError(f"config.json: unknown reward function {t['func']!r}")
-        params = {k: tuple(v) if isinstance(v, list) else v for k, v in t["params"].items()}
-        weight = t["weight"]
-        weight = float(weight) if isinstance(weight, int | float) and not isinstance(weight, bool) else weight
-        terms[name] = R.RewardTerm(func, weight, params)
-    cfg.env.rewards = terms
-    try:
-        check_field(cfg.env, "rewards")
-    except ConfigError as exc:
-        raise TrainError(f"config.json: env.{exc.field} {exc.value!r}: {exc.why}") from None
-    return cfg
 
 
 # --- the runner ----------------------------------------------------------------------------------
@@ -262,6 +196,38 @@ def policy_description(env: LocomotionEnv, task: str) -> dict:
             "legs": dataclasses.asdict(spec.LEG_MOTOR) | {"armature": arm},
             "spine": dataclasses.asdict(spec.SPINE_MOTOR) | {"armature": arm},
         },
+        # what examples/run_policy.py would otherwise take from the model file on trust
+        "base_body": env.sim.model.body(int(env.sim.model.jnt_bodyid[0])).name,  # joint 0: the free joint
+        "solver": solver_options(env.sim.model),
+        "observation_notes": OBSERVATION_NOTES,
+    }
+
+
+OBSERVATION_NOTES = {
+    "base_lin_vel": "the base body's free-joint linear velocity (world frame in MuJoCo) in the base frame",
+    "base_ang_vel": "the base body's free-joint angular velocity (MuJoCo gives it in the base frame)",
+    "projected_gravity": "the unit vector (0, 0, -1) in the base frame",
+    "velocity_command": "(v_x, v_y, w_z), ramped from 0 at a_max (paper eq. 1) unless given at once",
+    "joint_pos_rel": "joint angles minus default_joint_pos, in joint_order",
+    "joint_vel": "joint velocities, in joint_order",
+    "last_action": "the policy's previous output clipped to +-action_clip, unscaled (zero after a reset; the "
+    "action itself, not the one a latency delays)",
+    "noise": "evaluation adds none; training adds each term's uniform noise before scaling",
+}
+"""How each policy observation term is computed: written into policy.json for programs outside
+this project."""
+
+
+def solver_options(model) -> dict:
+    """The MuJoCo solver settings of a model, as MJCF ``<option>`` attribute values."""
+    import mujoco
+
+    o = model.opt
+    return {
+        "integrator": mujoco.mjtIntegrator(o.integrator).name.removeprefix("mjINT_").lower(),
+        "cone": mujoco.mjtCone(o.cone).name.removeprefix("mjCONE_").lower(),
+        "iterations": int(o.iterations),
+        "ls_iterations": int(o.ls_iterations),
     }
 
 
@@ -295,17 +261,6 @@ def export(runner: Runner, out: Path, checkpoint: str | None = None) -> Path:
     tmp.write_text(json.dumps(desc, indent=2))
     os.replace(tmp, out / "policy.json")
     return out
-
-
-def load_run_config(run_dir: Path) -> TaskConfig:
-    """The run's ``config.json``, or a one-line :class:`TrainError`."""
-    cfg_file = run_dir / "config.json"
-    if not cfg_file.is_file():
-        raise TrainError(f"{run_dir}: no config.json there (not a run directory)")
-    try:
-        return config_from_dict(json.loads(cfg_file.read_text()))
-    except (json.JSONDecodeError, KeyError, TypeError) as exc:
-        raise TrainError(f"{run_dir}: config.json is unreadable ({exc})") from None
 
 
 def export_checkpoint(run_dir: Path, checkpoint: Path | None = None, out: Path | None = None) -> Path:

@@ -1,0 +1,69 @@
+"""``scheetah --help``, ``scheetah train --help`` and ``--version`` answer without loading torch or
+MuJoCo: each command's full parser is built only when it is the one named."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from scheetah import __version__
+from scheetah.cli import COMMANDS, build_parser
+
+HEAVY = ("torch", "mujoco")
+
+PROBE = """
+import sys
+from scheetah.cli import main
+try:
+    main(sys.argv[1:])
+except SystemExit:
+    pass
+print("LOADED", *sorted(m for m in {heavy!r} if m in sys.modules), file=sys.stderr)
+"""
+
+
+def _probe(*args: str) -> tuple[str, list[str]]:
+    """stdout of ``scheetah ARGS`` in a fresh interpreter, and which of HEAVY it imported."""
+    proc = subprocess.run(
+        [sys.executable, "-c", PROBE.format(heavy=HEAVY), *args], capture_output=True, text=True, timeout=120
+    )
+    line = next(li for li in proc.stderr.splitlines() if li.startswith("LOADED"))
+    return proc.stdout, line.split()[1:]
+
+
+@pytest.mark.parametrize("args", [["--help"], ["train", "--help"], ["--version"]])
+def test_help_does_not_import_torch_or_mujoco(args):
+    out, loaded = _probe(*args)
+    assert loaded == [], (args, loaded)
+    assert out.strip(), args
+
+
+def test_version_prints_the_version():
+    proc = subprocess.run(
+        [sys.executable, "-m", "scheetah.cli", "--version"], capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 0 and proc.stdout.strip() == f"scheetah {__version__}"
+
+
+def test_top_level_help_lists_every_command():
+    out, _ = _probe("--help")
+    words = " ".join(out.split())  # argparse wraps the lines
+    for name, line in COMMANDS.items():
+        assert f"{name} {line}" in words, name
+
+
+def test_light_lines_match_the_full_parsers():
+    """The one-line help shown for a command not being run is the one its own parser sets."""
+    full = build_parser()
+    sub = next(a for a in full._actions if a.dest == "command")
+    lines = {a.dest: a.help for a in sub._choices_actions}
+    assert lines == COMMANDS
+
+
+def test_train_task_names_match_the_tasks():
+    from scheetah.commands.train import TASK_NAMES
+    from scheetah.tasks import TASKS
+
+    assert TASK_NAMES == tuple(TASKS)
