@@ -12,10 +12,11 @@ mode (no gravity, every motor holding its joint at the default pose, the pitch j
 
     .venv/bin/python scripts/motor_limits.py policies/gallop-spine --vx 8 --power --mode
 
-Session 23, the session-16 gallop pair (stage 7's 200, the rigid's 3,054; git history) at an 8 m/s
-command (speed m/s, stride Hz):
+Two gallop pairs at an 8 m/s command (speed m/s, stride Hz): A, stage 7's 200 of
+``policies/gallop-spine/README.md`` and the rigid's stage 2 (3,054; git history); B, the pair after
+the noise floor of 0.2 (spine stage 9's 300, rigid stage 4's 300, commit bb25aa7):
 
-    limit raised               spine        rigid        | session-23 pair: spine   rigid
+    limit raised               A: spine     rigid        | B: spine         rigid
     none                       6.28, 6.27   6.65, 8.29   |                  7.04, 7.02   7.45, 8.33
     spine torque 50 -> 75 N·m  6.44, 6.43   -            |                  7.31, 7.14   -
     leg speed 21 -> 25 rad/s   6.60, 6.49   7.24, 8.31   |                  7.36, 7.14   7.81, 8.33
@@ -25,11 +26,11 @@ The rigid twin runs into both leg limits (its legs are the whole engine); the sp
 use stronger legs at all, gains a little from a stronger spine (whose pitch joint is on its
 torque-speed line 29 % of the time, delivering 93 W of the 347 W of positive power) and strides at
 6.3-6.5 Hz, just above the free-floating pitch joint's damped ringing, 5.45 Hz by ``--mode``'s
-zero crossings with the release's spine gains (Kp 150, Kd 3; session 21's undamped estimate from
-the joint's effective inertia: 7.2 Hz); the rigid strides at 8.3 Hz. Session 21's transplant of
-the rigid's 8.3 Hz gait onto the spine robot fell to 6.2 Hz as soon as the spine was let go. The
-session-23 pair (a noise floor of 0.2 for 300 iterations) changed that: its spine gallop gains from
-all three limits, like the rigid, its pitch joint giving +125 / -16 W where the old one gave +93 / -38.
+zero crossings with the release's spine gains (Kp 150, Kd 3; the undamped estimate from the
+joint's effective inertia: 7.2 Hz); the rigid strides at 8.3 Hz. A transplant of the rigid's
+8.3 Hz gait onto the spine robot fell to 6.2 Hz as soon as the spine was let go. Pair B (a noise
+floor of 0.2 for 300 iterations) changed that: its spine gallop gains from all three limits, like
+the rigid, its pitch joint giving +125 / -16 W where pair A's gave +93 / -38.
 """
 
 from __future__ import annotations

@@ -12,9 +12,11 @@ the spine joints' noise std by S, to tell the spine's own noise from the legs'. 
     .venv/bin/python scripts/noise_falls.py training/gallop-spine-20261217-093540 \
         training/gallop-spine-20261217-093540/model_415.pt --vx 2.4
 
-Session 26 (256 robots, 2.4 m/s, falls per robot-minute, mean / noisy): S's spine 415 0.12 / 1.08
-(its spine noise at a quarter: 0.12 / 0.91, and 0.84 with the same std rounded one ulp apart: the
-noisy figures carry about ±0.05 of sampling spread); S's rigid 430 0.00 / 0.31.
+The spine gallop of the example (trained from scratch on armature 0 at 2.5 ms) and its rigid
+partner (gallop-rigid-20261217-093543; 256 robots, 2.4 m/s, falls per robot-minute, mean / noisy):
+the spine's 415 0.12 / 1.08 (its spine noise at a quarter: 0.12 / 0.91, and 0.84 with the same std
+rounded one ulp apart: the noisy figures carry about ±0.05 of sampling spread); the rigid's 430
+0.00 / 0.31.
 """
 
 from __future__ import annotations

@@ -9,7 +9,8 @@ tracking kernel has stopped paying (at an 8 m/s command and 6.2 m/s achieved, 5Â
 
     .venv/bin/python scripts/reward_rates.py policies/gallop-spine --vx 4,6.5,8
 
-Session 22, the shipped gallop pair at an 8 m/s command (4 robots): spine 6.28 m/s, tracking 0.04/s,
+The gallop pair of spine stage 7 and rigid stage 2 (``policies/gallop-*/README.md``) at an 8 m/s
+command (4 robots): spine 6.28 m/s, tracking 0.04/s,
 undulation 2.30/s, feet_air_time 0.04/s, 5.52/s in all; rigid 6.65 m/s, tracking 0.30/s, 4.07/s in all.
 The release's air-time term (weight 1.2) is an event reward multiplied by the policy step, so it is
 worth about a hundredth of what its weight suggests.

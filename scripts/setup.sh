@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sets up everything scheetah needs, idempotently: the system libraries for offscreen rendering
-# (EGL, Mesa), a virtual environment in .venv with Python 3.11, torch's CPU build and the package
-# with its pinned dependencies. Run from anywhere; a second run that has nothing to do takes a second.
+# (EGL, Mesa), a virtual environment in .venv with Python 3.11 or newer, torch's CPU build and the
+# package with its pinned dependencies. Run from anywhere; a second run that has nothing to do takes
+# a second.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,15 +19,15 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
-# 2. Python 3.11 virtual environment.
+# 2. Python virtual environment: 3.11 or newer, python3.11 first (the version the tests run on).
 python=""
 for candidate in "${PYTHON:-}" python3.11 python3; do
   if [ -n "$candidate" ] && command -v "$candidate" >/dev/null 2>&1 \
-     && "$candidate" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
+     && "$candidate" -c 'import sys; sys.exit(sys.version_info[:2] < (3, 11))'; then
     python="$candidate"; break
   fi
 done
-[ -n "$python" ] || { echo "setup: error: Python 3.11 is needed (set PYTHON=/path/to/python3.11)" >&2; exit 2; }
+[ -n "$python" ] || { echo "setup: error: Python 3.11 or newer is needed (set PYTHON=/path/to/python3)" >&2; exit 2; }
 [ -x .venv/bin/python ] || "$python" -m venv .venv
 
 # 3. Packages, reinstalled only when pyproject.toml changed. torch is named first and pinned so

@@ -15,8 +15,9 @@ term can add speed.
 
     .venv/bin/python scripts/stance_sweep.py policies/gallop-spine --vx 8
 
-Session 21, 4 robots at an 8 m/s command: the shipped gallop-rigid runs 6.62 m/s with its legs
-sweeping 6.2-6.9 m/s and the trunk ~0; the shipped gallop-spine runs 6.33 m/s with its legs sweeping
+The gallop pair of spine stage 7 and rigid stage 2 (``policies/gallop-*/README.md``), 4 robots at
+an 8 m/s command: the gallop-rigid runs 6.62 m/s with its legs sweeping 6.2-6.9 m/s and the trunk
+~0; the gallop-spine runs 6.33 m/s with its legs sweeping
 only 4.3-5.8 m/s, the front trunk's motion adding 1.1-2.0 m/s to the front feet and the spine 1.7-4.1
 m/s to the rear feet (less 1.1-2.4 of rear-trunk motion).
 """

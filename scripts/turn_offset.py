@@ -10,7 +10,8 @@ the closed loop with a nudge, not the best a trained policy could do with that j
 
     .venv/bin/python scripts/turn_offset.py policies/turn-spine --vx 1 --wz 5 0 yaw_spine=-0.4
 
-Session 20: the session-18 turn-spine (commit 20c2455) at (1, 5) turns 4.43 rad/s at 0.79 m/s;
+The turn-spine of stage 8 (``policies/turn-spine/README.md``, commit 20c2455) at (1, 5) turns
+4.43 rad/s at 0.79 m/s;
 with the yaw spine bent 0.6 rad further into the turn, 6.17 rad/s at 0.93 m/s.
 """
 
