@@ -188,6 +188,10 @@ def test_an_onnx_that_is_not_a_model_is_one_line(spine_policy, content):
         lambda d: {**d, "action_scale": ["wide"] * 15},
         lambda d: {**d, "decimation": float("inf")},  # written as JSON's Infinity
         lambda d: {**d, "onnx": "policy.onnx"},
+        lambda d: {**d, "default_joint_pos": [0.0] * 3},
+        lambda d: {**d, "action_clip": float("nan")},
+        lambda d: {**d, "motors": {"legs": d["motors"]["legs"]}},  # the spine robot's spine motor gone
+        lambda d: {**d, "motors": {**d["motors"], "legs": {**d["motors"]["legs"], "kp": "stiff"}}},
     ],
 )
 def test_a_malformed_policy_json_is_one_line(spine_policy, change):

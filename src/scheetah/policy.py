@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import re
 from pathlib import Path
 
@@ -79,6 +80,7 @@ class Policy:
         observations = self._observation_size(desc_file)
         self.hip_action_scale = self._hip_action_scale(desc_file)
         self.physics = self._physics(desc_file)
+        self._check_drive(desc_file)
         onnx_file = self._onnx_file(folder, desc_file)
         self.session, self._input = _session(onnx_file, desc_file, observations, len(self.joint_order))
         self.folder = folder
@@ -139,6 +141,30 @@ class Policy:
             if spec.joint_kind(j) != "hip" and not abs(s - spec.action_scale(j)) <= 1e-6:  # NaN fails
                 raise PolicyError(f"{desc_file}: action scale of {j} is {s}, not {spec.action_scale(j)}")
         return next(iter(hips))
+
+    def _check_drive(self, desc_file: Path) -> None:
+        """What a program outside this project (PyBullet here) drives the joints with: the default
+        pose, the action clip and the motors' gains and limits, each a finite number."""
+
+        def number(value, what: str, positive: bool = False) -> None:
+            ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+            if not ok or (positive and value <= 0):
+                raise PolicyError(f"{desc_file}: {what} must be a {'positive ' if positive else ''}number")
+
+        pose = self.desc.get("default_joint_pos")
+        if not isinstance(pose, list) or len(pose) != len(self.joint_order):
+            raise PolicyError(f"{desc_file}: default_joint_pos must list one angle per joint")
+        for angle in pose:
+            number(angle, "default_joint_pos")
+        number(self.desc.get("action_clip"), "action_clip", positive=True)
+        motors = self.desc.get("motors")
+        groups = ["legs"] + (["spine"] if any(j.endswith("_spine") for j in self.joint_order) else [])
+        for group in groups:
+            motor = motors.get(group) if isinstance(motors, dict) else None
+            if not isinstance(motor, dict):
+                raise PolicyError(f"{desc_file}: motors.{group} is missing")
+            for key in ("kp", "kd", "stall_torque", "no_load_speed"):
+                number(motor.get(key), f"motors.{group}.{key}", positive=True)
 
     def _physics(self, desc_file: Path) -> dict:
         """The physics the policy was trained on, as ``EnvConfig`` fields: every evaluation runs it
