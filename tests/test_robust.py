@@ -63,7 +63,6 @@ def test_every_condition_is_run_and_written(quick):
     table = (tmp_path / "robust.md").read_text()
     for c in CONDITIONS:
         assert f"| {c.name} |" in table
-    assert "bumps" in table  # said not to be run, not left out silently
 
 
 def test_the_conditions_reach_the_env(zero_policy):
@@ -88,6 +87,10 @@ def test_the_conditions_reach_the_env(zero_policy):
     assert jump.command[:, 0].tolist() == [6.0, 6.0]  # at once, not 2 m/s² x 20 ms
     nominal.step(torch.zeros(4, nominal.num_actions))
     assert nominal.command[:, 0].tolist() == pytest.approx([0.04] * 4)
+    assert nominal.bumps is None and slippery.bumps is None  # a flat floor but under bumps
+    bumpy = condition_env(policy, c["bumps 0-4 cm"], commands, 2, 1.0, 2.0)
+    top = bumpy.bumps.top
+    assert top.max() <= 0.04 and top.max() > 0.02 and (top >= 0).all()  # 25 bumps a robot, some high
 
 
 def test_cli_runs_it_and_refuses_no_trials(zero_policy, tmp_path, capsys):

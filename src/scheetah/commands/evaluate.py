@@ -142,12 +142,12 @@ def add_eval_parser(sub, parser_class) -> None:
 
     robust = esub.add_parser(
         "robust",
-        help="falls and speed under latency, a slippery floor and a command step (gallop or turn policy)",
+        help="falls and speed under latency, slippery floors, a command step, bumps (gallop or turn policy)",
         description="Gallop policies at 3 and 6 m/s, turn policies at (1 m/s, 4 rad/s), each under: "
-        "nominal, 20 and 40 ms of action latency, floor friction 0.4 and 0.2, and a command given at once "
-        "(0 -> the fastest command). The command ramps at --accel and holds --hold-s; the last --window-s "
-        "is measured: falls out of --trials, mean speed of the robots that stayed up, diverged robots. "
-        "Writes results.json and robust.md.",
+        "nominal, 20 and 40 ms of action latency, floor friction 0.4 and 0.2, a command given at once "
+        "(0 -> the fastest command) and ground bumps 0-4 cm high. The command ramps at --accel and holds "
+        "--hold-s; the last --window-s is measured: falls out of --trials, mean speed of the robots that "
+        "stayed up, diverged robots. Writes results.json and robust.md.",
     )
     add_config_args(robust, RobustConfig)
     robust.set_defaults(func=cmd_eval)

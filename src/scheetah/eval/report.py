@@ -459,7 +459,7 @@ def render(results: dict, out: Path) -> str:
 def _robust_section(r: dict) -> list[str]:
     """The robustness tables (``eval robust``): each condition and command, spine and rigid side by
     side, for the gallop policies and the turn policies; nothing when neither ran."""
-    from scheetah.eval.robust import report_rows
+    from scheetah.eval.robust import command_text, report_rows
 
     lines: list[str] = []
     for prefix, task, speed in (("robust", "gallop", "v_x (m/s)"), ("robust-turn", "turn", "v_x / ω_z")):
@@ -473,24 +473,29 @@ def _robust_section(r: dict) -> list[str]:
             "",
             f"{trials} trials (robots) per row. The command ramps at {x['config']['accel']:g} m/s² (rad/s²) "
             f"and holds, {x['seconds']:g} s in all (jump: the fastest command given at once); the mean "
-            f"speed is over the last {x['window_s']:g} s and the robots that did not fall.",
+            f"speed is over the last {x['window_s']:g} s and the robots that neither fell nor diverged.",
             "",
             f"| condition | command | spine falls | spine {speed} | rigid falls | rigid {speed} |",
             "| --- | --- | --- | --- | --- | --- |",
             *report_rows(r, prefix),
             "",
         ]
-        diverged = [f"{y['robot']} {row['condition']}" for y in found for row in y["rows"] if row["diverged"]]
+        diverged = [
+            f"{y['robot']}, {row['condition']} at {command_text(row['command'])}: {row['diverged']}"
+            for y in found
+            for row in y["rows"]
+            if row["diverged"]
+        ]
         if diverged:
-            lines += ["Diverged simulations (robots reset, not counted as falls): " + ", ".join(diverged), ""]
+            lines += ["Robots whose simulation diverged (reset, not counted as falls, not measured): "
+                      + "; ".join(diverged) + ".", ""]  # fmt: skip
     if not lines:
         return []
     return [
-        "## Robustness: latency, slippery floors, a command step",
+        "## Robustness: latency, slippery floors, a command step, bumps",
         "",
         "Not the paper's experiment: action latency of 20 and 40 ms, floor friction 0.4 and 0.2 (the "
-        f"model's own is {spec.FRICTION:g}), and a command step; ground bumps are not run yet (a flat "
-        "floor only).",
+        f"model's own is {spec.FRICTION}), a command step, and ground bumps 0-4 cm high.",
         "",
         *lines,
     ]

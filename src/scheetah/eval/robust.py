@@ -2,7 +2,7 @@
 
 Robots start standing and the command ramps at ``accel`` to its target, then holds ``hold_s``;
 the last ``window_s`` is measured. Each condition of :data:`CONDITIONS` (action latency, a
-slippery floor, a command given at once) is one batch of ``trials`` robots per command: gallop
+slippery floor, a command given at once, ground bumps) is one batch of ``trials`` robots per command: gallop
 policies at 3 and 6 m/s forward, turn policies at (1 m/s, 4 rad/s). Per condition and command:
 falls out of trials (an episode ended by an illegal contact, as ``eval track`` counts them), the
 mean forward speed of the robots that stayed up, and robots whose simulation diverged.
@@ -37,6 +37,8 @@ class Condition:
     jump: bool = False
     """The target is given at once (0 -> target in one step) instead of through the ramp, and
     only the fastest command is run: the step is the point, not the speed."""
+    bumps: float = 0.0
+    """Ground bumps around every robot (``randomization.bumps``), heights uniform in [0, bumps] m."""
 
 
 CONDITIONS: tuple[Condition, ...] = (
@@ -46,8 +48,7 @@ CONDITIONS: tuple[Condition, ...] = (
     Condition("friction 0.4", friction=0.4),
     Condition("friction 0.2", friction=0.2),
     Condition("jump", jump=True),
-    # Ground bumps belong here (e.g. Condition("bumps 3 cm", bumps=0.03)) once the env can put
-    # obstacles on its floor; it has only a flat plane today, so none is listed rather than faked.
+    Condition("bumps 0-4 cm", bumps=0.04),  # the recipes' training range
 )
 """The conditions, in the order of the table."""
 
@@ -127,7 +128,7 @@ def condition_env(policy: Policy, condition: Condition, commands, trials: int, s
     """The evaluation env of one condition: ``trials`` robots per command, side by side."""
     env = eval_env(
         policy, trials * len(commands), seconds, 0.0, 0.0, 0.0, accel, seed, friction=condition.friction,
-        latency_steps=latency_steps(policy, condition), jump=condition.jump,
+        latency_steps=latency_steps(policy, condition), jump=condition.jump, bumps=condition.bumps,
     )  # fmt: skip
     # each robot its command's target, as run_many gives it; the ramp (or the jump) starts at 0
     target = torch.tensor([[vx, 0.0, wz] for vx, wz in commands], dtype=env.command_target.dtype)
@@ -191,10 +192,11 @@ def evaluate(cfg: RobustConfig, progress=None) -> dict:
                 "latency_steps": latency_steps(policy, condition),
                 "friction": condition.friction,
                 "jump": condition.jump,
+                "bumps": condition.bumps,
             }
             row |= measure(run, slice(i * cfg.trials, (i + 1) * cfg.trials), window)
             rows.append(row)
-            bar(f"{condition.name}, {_command(row['command'])}: {_cells(row)}")
+            bar(f"{condition.name}, {command_text(row['command'])}: {_cells(row)}")
     bar.close()
     result = {
         "policy": str(policy.folder),
@@ -207,15 +209,15 @@ def evaluate(cfg: RobustConfig, progress=None) -> dict:
         "conditions": [asdict(c) for c in CONDITIONS],
         "rows": rows,
         "diverged_total": diverged_total,
-        "summary": {f"{r['condition']}, {_command(r['command'])}": _cells(r) for r in rows},
-        "not_run": ["ground bumps: the env has a flat floor only"],
+        "summary": {f"{r['condition']}, {command_text(r['command'])}": _cells(r) for r in rows},
     }
     (out / "results.json").write_text(json.dumps(result, indent=2))
     (out / "robust.md").write_text(table(result))
     return result
 
 
-def _command(command: list[float]) -> str:
+def command_text(command: list[float]) -> str:
+    """``3 m/s`` or ``1 m/s, 4 rad/s``: a command as the tables show it."""
     vx, _, wz = command
     return f"{vx:g} m/s" + (f", {wz:g} rad/s" if wz else "")
 
@@ -240,8 +242,9 @@ def table(result: dict) -> str:
         f"# Robustness: {result['robot']} {result['task']} policy",
         "",
         f"Policy `{result['policy']}`, {result['trials']} trials per row; the command ramps at "
-        f"{result['config']['accel']:g} m/s² and rad/s² (jump: given at once) and holds, {result['seconds']:g} s "
-        f"in all; the last {result['window_s']:g} s is measured, over the robots that did not fall.",
+        f"{result['config']['accel']:g} m/s² and rad/s² (jump: given at once) and holds, "
+        f"{result['seconds']:g} s in all; the last {result['window_s']:g} s is measured, over the robots "
+        "that neither fell nor diverged.",
         "",
         f"| condition | command | falls/trials | {speed} | diverged |",
         "| --- | --- | --- | --- | --- |",
@@ -249,13 +252,12 @@ def table(result: dict) -> str:
     for r in result["rows"]:
         cells = (
             r["condition"],
-            _command(r["command"]),
+            command_text(r["command"]),
             f"{r['falls']}/{r['trials']}",
             _speed(r),
             str(r["diverged"]),
         )
         lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", "Not run: " + "; ".join(result["not_run"]) + "."]
     return "\n".join(lines) + "\n"
 
 
@@ -263,7 +265,7 @@ def report_rows(results: dict, prefix: str) -> list[str]:
     """Markdown rows for ``eval all``: each condition and command, spine and rigid side by side,
     from ``results[f"{prefix}-spine"]`` and ``results[f"{prefix}-rigid"]``."""
     found = [results.get(f"{prefix}-{robot}") or {} for robot in ("spine", "rigid")]
-    by_key = [{(r["condition"], _command(r["command"])): r for r in x.get("rows", [])} for x in found]
+    by_key = [{(r["condition"], command_text(r["command"])): r for r in x.get("rows", [])} for x in found]
     lines = []
     for key in dict.fromkeys(k for rows in by_key for k in rows):
         cells = list(key)

@@ -109,11 +109,12 @@ def friction_problem(friction: float) -> str | None:
 def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, wz: float, accel: float,
              seed: int = 0, threads: int = 0, observation_noise: bool = True,
              friction: float = spec.FRICTION, latency_steps: int = 0,
-             jump: bool = False) -> LocomotionEnv:  # fmt: skip
+             jump: bool = False, bumps: float = 0.0) -> LocomotionEnv:  # fmt: skip
     """The training env with no randomisation, commands fixed at (vx, vy, wz) and ramped at ``accel``,
     on a floor of foot-floor friction coefficient ``friction`` (the model's own by default).
     ``latency_steps``: every robot's actions reach its motors that many control steps late;
-    ``jump``: every target is given at once instead of through the ramp (``eval robust``)."""
+    ``jump``: every target is given at once instead of through the ramp; ``bumps``: ground bumps
+    around every robot, heights uniform in [0, bumps] m as training draws them (``eval robust``)."""
     commands = CommandConfig(
         lin_vel_x=(vx, vx), lin_vel_y=(vy, vy), ang_vel_z=(wz, wz), resample_s=1e9, small_lin=0.0,
         standing_fraction=0.0, ramp=True, lin_accel=(accel, accel), yaw_accel=(accel, accel),
@@ -122,6 +123,8 @@ def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, 
     randomization = floor(friction)
     if latency_steps:
         randomization.latency, randomization.latency_steps = True, (latency_steps, latency_steps)
+    if bumps:
+        randomization.bumps, randomization.bump_height = True, (0.0, bumps)
     cfg = EnvConfig(
         robot=policy.robot, num_envs=robots, threads=threads, seed=seed, episode_length_s=seconds + 1.0,
         hip_action_scale=policy.hip_action_scale, **policy.physics,
