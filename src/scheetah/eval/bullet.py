@@ -46,7 +46,8 @@ class BulletRobot:
         self.clip = float(d["action_clip"])
         motors = d["motors"]
         spine = np.array([n.endswith("_spine") for n in self.names])
-        pick = lambda key: np.where(spine, motors["spine"][key], motors["legs"][key])  # noqa: E731
+        spine_motor = motors.get("spine", motors["legs"])  # the rigid twin lists only its leg motors
+        pick = lambda key: np.where(spine, spine_motor[key], motors["legs"][key])  # noqa: E731
         self.kp, self.kd = pick("kp"), pick("kd")
         self.stall, self.omega0 = pick("stall_torque"), pick("no_load_speed")
         self.layout = d["observation"]["terms"]

@@ -192,10 +192,17 @@ def policy_description(env: LocomotionEnv, task: str) -> dict:
         "physics_dt": env.physics_dt,
         "decimation": env.cfg.decimation,
         "armature": arm,
-        "motors": {
-            "legs": dataclasses.asdict(spec.LEG_MOTOR) | {"armature": arm},
-            "spine": dataclasses.asdict(spec.SPINE_MOTOR) | {"armature": arm},
+        "motors": _motors(names, arm),
+        "target_clamp": [
+            [round(float(lo), 6), round(float(hi), 6)]
+            for lo, hi in zip(env.ctrl_lo, env.ctrl_hi, strict=True)
+        ],
+        "start_pose": {
+            "base_height": spec.HOME_HEIGHT,
+            "joint_pos": "default_joint_pos, each joint uniform within +-joint_noise rad at a reset",
+            "joint_noise": env.cfg.joint_noise,
         },
+        "commands": _command_profile(env.cfg.commands),
         # what examples/run_policy.py would otherwise take from the model file on trust
         "base_body": env.sim.model.body(int(env.sim.model.jnt_bodyid[0])).name,  # joint 0: the free joint
         "solver": solver_options(env.sim.model),
@@ -218,6 +225,24 @@ OBSERVATION_NOTES = {
 this project."""
 
 
+def _motors(names, armature: float) -> dict:
+    """The motors the robot has: the rigid twin's file lists no spine motor."""
+    motors = {"legs": dataclasses.asdict(spec.LEG_MOTOR) | {"armature": armature}}
+    if any(spec.joint_kind(n) == "spine" for n in names):
+        motors["spine"] = dataclasses.asdict(spec.SPINE_MOTOR) | {"armature": armature}
+    return motors
+
+
+def _command_profile(c) -> dict:
+    """The velocity commands the policy was trained on: full ranges, how targets are reached."""
+    return {
+        "frame": "base yaw frame: v_x forward, v_y left (m/s), w_z counter-clockwise (rad/s)",
+        "lin_vel_x": list(c.lin_vel_x), "lin_vel_y": list(c.lin_vel_y), "ang_vel_z": list(c.ang_vel_z),
+        "ramp": c.ramp, "lin_accel": list(c.lin_accel), "yaw_accel": list(c.yaw_accel),
+        "yaw_delay_s": list(c.yaw_delay_s), "resample_s": c.resample_s, "jump_fraction": c.jump_fraction,
+    }  # fmt: skip
+
+
 def solver_options(model) -> dict:
     """The MuJoCo solver settings of a model, as MJCF ``<option>`` attribute values."""
     import mujoco
@@ -228,6 +253,7 @@ def solver_options(model) -> dict:
         "cone": mujoco.mjtCone(o.cone).name.removeprefix("mjCONE_").lower(),
         "iterations": int(o.iterations),
         "ls_iterations": int(o.ls_iterations),
+        "mujoco": mujoco.__version__,
     }
 
 
