@@ -81,7 +81,8 @@ def test_the_conditions_reach_the_env(zero_policy):
         assert torch.allclose(torch.from_numpy(late.sim.ctrl[0].copy()).float(), want, atol=1e-6), step
     slippery = condition_env(policy, c["friction 0.2"], commands, 2, 1.0, 2.0)
     assert slippery.friction.tolist() == pytest.approx([0.2] * 4)
-    assert np.allclose(slippery._dr["geom_friction"][:, :, 0], 0.2)  # every geom: the contact takes the max
+    # every geom: the contact takes the max
+    assert np.allclose(slippery.events.fields["geom_friction"][:, :, 0], 0.2)
     jump = condition_env(policy, c["jump"], commands[-1:], 2, 1.0, 2.0)
     jump.step(torch.zeros(2, jump.num_actions))
     assert jump.command[:, 0].tolist() == [6.0, 6.0]  # at once, not 2 m/s² x 20 ms

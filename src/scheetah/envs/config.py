@@ -104,6 +104,14 @@ def _orientation(text: str) -> bool:
         return False
 
 
+def fall_roll_pitch(text: str) -> tuple[float, float] | None:
+    """A checked ``fall_orientation`` as (roll, pitch) in radians, or None for ``random``."""
+    if text == "random":
+        return None
+    roll, pitch = (math.radians(float(x)) for x in text.split(","))
+    return roll, pitch
+
+
 @dataclass
 class EnvConfig(C.Checked):
     """The batched locomotion environment."""

@@ -1,9 +1,13 @@
 """The batched locomotion environment: rsl-rl's ``VecEnv`` over :class:`~scheetah.sim.batch.BatchSim`.
 
-One control step: actions -> joint targets (``q* = q_default + scale * a``) -> 4 physics substeps in
-C with the motors' controllers inside the engine -> state -> foot timers -> rewards ->
-terminations -> resets -> observations. Everything after the physics is vectorised torch over
-the batch; nothing loops over robots.
+One control step, in :meth:`LocomotionEnv.step`: actions (delayed per robot by ``envs.latency``)
+-> joint targets (``q* = q_default + scale * a``) -> the substeps in one C call, the motors'
+controllers inside the engine, on ground that ``sim.terrain`` moves with each robot -> state ->
+rewards (``mdp.rewards``, each term weighted by the task) -> terminations (``mdp.terminations``)
+-> resets, with ``envs.events`` drawing each reset robot's physics and the curriculum scorer
+(``mdp.curriculum``) told which segments ended -> command timers (``mdp.commands``) and pushes
+-> observations (``mdp.observations``). Everything after the physics is vectorised torch over the
+batch; nothing loops over robots.
 """
 
 from __future__ import annotations
@@ -15,20 +19,20 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
-from scheetah.envs.config import EnvConfig, physics_problem
+from scheetah import checks
+from scheetah.envs.config import EnvConfig, fall_roll_pitch
+from scheetah.envs.events import DomainRandomizer, SpineAssist
 from scheetah.envs.latency import ActionDelay
 from scheetah.mdp import observations as obs
 from scheetah.mdp import terminations
-from scheetah.mdp.commands import Curriculum, ramp
+from scheetah.mdp.commands import ramp
 from scheetah.mdp.commands import sample as sample_commands
+from scheetah.mdp.curriculum import CurriculumScorer
 from scheetah.mdp.math import euler_quat, quat_mul, quat_rotate_inverse, random_quat, yaw_quat
 from scheetah.mdp.state import FootTimers, State
 from scheetah.robot import spec
 from scheetah.sim.batch import BatchSim
 from scheetah.sim.terrain import BumpField
-
-TRACKING = (("lin", "track_lin_vel_xy_exp"), ("ang", "track_ang_vel_z_exp"))
-"""The curriculum's two ranges and the tracking term that scores each."""
 
 
 def _f32(a: np.ndarray) -> torch.Tensor:
@@ -40,13 +44,8 @@ class LocomotionEnv(VecEnv):
 
     def __init__(self, cfg: EnvConfig | None = None):
         cfg = cfg or EnvConfig()
-        spec.check_variant(cfg.robot)
-        if cfg.num_envs < 1 or cfg.decimation < 1 or cfg.episode_length_s <= 0:
-            raise ValueError("num_envs and decimation must be positive, episode_length_s > 0")
-        if (bad := physics_problem(cfg.physics_dt, cfg.armature)) is not None:
-            raise ValueError(bad)
-        if cfg.reset_mode not in ("stand", "fall"):
-            raise ValueError(f"unknown reset_mode {cfg.reset_mode!r}: choose stand or fall")
+        for part in (cfg, cfg.commands, cfg.randomization):  # again: fields may be set after construction
+            checks.check(part)
         self.cfg = cfg
         self.device = "cpu"
         self.sim = BatchSim(
@@ -62,12 +61,7 @@ class LocomotionEnv(VecEnv):
         self.max_episode_length = math.ceil(cfg.episode_length_s / self.dt)
         self.generator = torch.Generator().manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)
-        self._fall_rp = self._parse_orientation(cfg.fall_orientation)
-        if cfg.commands.curriculum_score not in ("episode", "segment"):
-            raise ValueError(
-                "commands.curriculum_score must be 'episode' or 'segment', "
-                f"got {cfg.commands.curriculum_score!r}"
-            )
+        self._fall_rp = fall_roll_pitch(cfg.fall_orientation)
 
         n, a = self.num_envs, self.num_actions
         self.default_joint_pos = torch.tensor([spec.default_angle(j) for j in self.joint_names])
@@ -85,22 +79,12 @@ class LocomotionEnv(VecEnv):
         self.lin_accel = torch.zeros(n)
         self.yaw_accel = torch.zeros(n)
         self.yaw_start = torch.zeros(n)
-        c = cfg.commands
-        start = c.curriculum_start if c.curriculum else 1.0
-        self.curriculum = Curriculum(lin_fraction=start, ang_fraction=start)
-        self._score_sums = {"lin": 0.0, "ang": 0.0}
-        self._score_counts = {"lin": 0, "ang": 0}
-        self._epoch = {"lin": 0, "ang": 0}  # bumped when that range grows
-        # Each robot's open curriculum segment (its episode, or its command segment): the range
-        # epoch its target was drawn under, its start time and the tracking sums at its start.
-        self._start_epoch = {"lin": torch.zeros(n, dtype=torch.long), "ang": torch.zeros(n, dtype=torch.long)}
-        self._seg_t0 = torch.zeros(n)
-        self._seg_base = {"lin": torch.zeros(n), "ang": torch.zeros(n)}
-        self.push_timer = torch.zeros(n)
+        self.scorer = CurriculumScorer(cfg.commands, n, cfg.episode_length_s, self.dt)
+        self.curriculum = self.scorer.state
         self.feet = FootTimers.zeros(n, debounce=cfg.contact_debounce_steps)
-        self.friction = torch.full((n,), spec.FRICTION)
         # a zero-weight term adds nothing; skip it in the step (config.json still lists it)
         self.reward_terms = {k: t for k, t in cfg.rewards.items() if t.weight != 0.0}
+        self._weights = {k: t.weight for k, t in self.reward_terms.items()}
         self.episode_sums = {name: torch.zeros(n) for name in self.reward_terms}
         self.recent_rewards: dict[str, float] = {}
         """Per-term mean episode reward (per second) of the latest episodes to end."""
@@ -108,7 +92,8 @@ class LocomotionEnv(VecEnv):
         self._ctrl64 = np.zeros((n, a))
         self._gravity = torch.tensor([0.0, 0.0, -1.0]).expand(n, 3)
         self._last_joint_vel = torch.zeros(n, a)
-        self._init_randomization()
+        self.events = DomainRandomizer(self.sim, cfg.randomization, self.np_rng, self.generator)
+        self.friction = self.events.friction
         self._init_spine_assist()
         r = cfg.randomization
         self.delay = ActionDelay(n, a, r.latency_steps, self.generator) if r.latency else None
@@ -286,13 +271,7 @@ class LocomotionEnv(VecEnv):
         else:
             self.command[:] = target
         if self.cfg.randomization.push:
-            self.push_timer -= self.dt
-            due = (self.push_timer <= 0).nonzero().squeeze(1)
-            if len(due):
-                v = self.cfg.randomization.push_velocity
-                kick = (2 * torch.rand(len(due), 2, generator=self.generator) - 1) * v
-                self.sim.qvel[due.numpy(), :2] += kick.double().numpy()
-                self.push_timer[due] = self._push_interval(len(due))
+            self.events.push(self.dt)
 
     def _draw_jumps(self, ids: torch.Tensor) -> None:
         """Which of these robots' new targets jump instead of ramping (no draw at all when none
@@ -310,57 +289,14 @@ class LocomotionEnv(VecEnv):
         return lo + (hi - lo) * torch.rand(k, generator=self.generator)
 
     def update_curriculum(self) -> dict[str, float]:
-        """Grow the command ranges from the episodes ended since the last call (once per training
-        iteration); returns the curriculum's state for logging, with each range's score (mean
-        episodic tracking reward over its maximum) when episodes were scored."""
-        c = self.cfg.commands
-        scores: dict[str, float | None] = {}
-        if c.curriculum:
-            for key, term in TRACKING:
-                weight = self.reward_terms[term].weight if term in self.reward_terms else 0.0
-                n = self._score_counts[key]
-                scores[key] = self._score_sums[key] / n if weight and n else None
-            before = (self.curriculum.lin_fraction, self.curriculum.ang_fraction)
-            self.curriculum.update(c, scores["lin"], scores["ang"])
-            self._epoch["lin"] += int(self.curriculum.lin_fraction != before[0])
-            self._epoch["ang"] += int(self.curriculum.ang_fraction != before[1])
-        self._score_sums = {"lin": 0.0, "ang": 0.0}
-        self._score_counts = {"lin": 0, "ang": 0}
-        state = {
-            "Curriculum/lin_fraction": self.curriculum.lin_fraction,
-            "Curriculum/ang_fraction": self.curriculum.ang_fraction,
-            "Curriculum/max_lin_vel_x": c.lin_vel_x[1] * self.curriculum.lin_fraction,
-            "Curriculum/max_ang_vel_z": c.ang_vel_z[1] * self.curriculum.ang_fraction,
-        }
-        # The scores say whether a range waits for fresh episodes (score above its threshold, no
-        # fresh episode ended yet) or for the policy (score under it); absent: no episode scored.
-        for key, score in scores.items():
-            if score is not None:
-                state[f"Curriculum/{key}_score"] = score
-        return state
-
-    def _push_interval(self, k: int) -> torch.Tensor:
-        lo, hi = self.cfg.randomization.push_interval_s
-        return lo + (hi - lo) * torch.rand(k, generator=self.generator)
-
-    # -- resets ---------------------------------------------------------------------------------
-
-    @staticmethod
-    def _parse_orientation(text: str) -> tuple[float, float] | None:
-        if text == "random":
-            return None
-        try:
-            roll, pitch = (math.radians(float(x)) for x in text.split(","))
-        except ValueError:
-            raise ValueError(
-                f"fall_orientation must be 'random' or 'ROLL,PITCH' in degrees, got {text!r}"
-            ) from None
-        return roll, pitch
+        """Grow the command ranges from the segments scored since the last call (once per training
+        iteration); returns the curriculum's state for logging (``CurriculumScorer.update``)."""
+        return self.scorer.update(self._weights)
 
     def _reset_envs(self, ids: torch.Tensor) -> None:
         k = len(ids)
         g = self.generator
-        self._randomize(ids)
+        self.events.randomize(ids)
         qpos = torch.from_numpy(np.array(self.sim.model.key_qpos[self.sim.home])).repeat(k, 1)
         yaw = (2 * torch.rand(k, generator=g, dtype=torch.float64) - 1) * math.pi
         if not self.cfg.random_heading:
@@ -404,7 +340,7 @@ class LocomotionEnv(VecEnv):
         self.lin_accel[ids] = self._uniform(k, c.lin_accel)
         self.yaw_accel[ids] = self._uniform(k, c.yaw_accel)
         self.yaw_start[ids] = self._uniform(k, c.yaw_delay_s)
-        self.push_timer[ids] = self._push_interval(k)
+        self.events.push_timer[ids] = self.events.push_interval(k)
         for s in self.episode_sums.values():
             s[ids] = 0.0
         self._open_segments(ids)
@@ -421,38 +357,17 @@ class LocomotionEnv(VecEnv):
         for s in self.episode_sums.values():
             s.zero_()
         self._open_segments(torch.arange(self.num_envs))
-        for key, _ in TRACKING:
-            self._start_epoch[key][:] = -1  # no range's epoch: never fresh
+        self.scorer.never_fresh()
+
+    def _now(self, ids: torch.Tensor) -> torch.Tensor:
+        return self.episode_length_buf[ids].float() * self.dt
 
     def _open_segments(self, ids: torch.Tensor) -> None:
         """Start the curriculum segment of robots whose target was just drawn (reset or resample)."""
-        self._seg_t0[ids] = self.episode_length_buf[ids].float() * self.dt
-        for key, term in TRACKING:
-            self._start_epoch[key][ids] = self._epoch[key]
-            if term in self.episode_sums:
-                self._seg_base[key][ids] = self.episode_sums[term][ids]
+        self.scorer.open(ids, self._now(ids), self.episode_sums)
 
     def _close_segments(self, ids: torch.Tensor, fell: torch.Tensor | None = None) -> None:
-        """Score the ending segments of ``ids``: tracking reward over its maximum. A segment that
-        ran its course (new target, time-out) is scored over its length; one cut by a fall (``fell``)
-        over the length it would have run, so the fall loses the rest. With fresh scores, only
-        segments whose targets were drawn under the current range count."""
-        c = self.cfg.commands
-        elapsed = self.episode_length_buf[ids].float() * self.dt - self._seg_t0[ids]
-        if fell is not None and fell.any():
-            left = self.cfg.episode_length_s - self._seg_t0[ids]
-            if c.curriculum_score == "segment":
-                left = torch.minimum(left, torch.tensor(c.resample_s))
-            elapsed = torch.where(fell, left, elapsed)
-        for key, term in TRACKING:
-            scored = torch.ones(len(ids), dtype=torch.bool)
-            if c.curriculum_fresh_scores:  # only targets drawn under the current range
-                scored = self._start_epoch[key][ids] == self._epoch[key]
-            weight = self.reward_terms[term].weight if term in self.reward_terms else 0.0
-            if weight:
-                gained = self.episode_sums[term][ids] - self._seg_base[key][ids]
-                self._score_sums[key] += float((gained / (weight * elapsed.clamp_min(self.dt)))[scored].sum())
-            self._score_counts[key] += int(scored.sum())
+        self.scorer.close(ids, self._now(ids), self.episode_sums, self._weights, fell)
 
     def _log_episodes(self, ids, log: dict, illegal, time_out, diverged) -> None:
         seconds = self.cfg.episode_length_s
@@ -470,83 +385,15 @@ class LocomotionEnv(VecEnv):
     # -- training aid ---------------------------------------------------------------------------
 
     def _init_spine_assist(self) -> None:
-        cfg, m = self.cfg, self.sim.model
-        self.spine_assist = 0.0
+        self._assist = SpineAssist.of(self.sim, self.cfg)
+
+    @property
+    def spine_assist(self) -> float:
         """The spine joints' assisting spring now, N·m/rad (``EnvConfig.spine_assist_stiffness``)."""
-        spine = [j for j in self.joint_names if spec.joint_kind(j) == "spine"]
-        if cfg.spine_assist_stiffness <= 0 or not spine:
-            self._assist = None
-            return
-        if cfg.spine_assist_stiffness > 1e5 or cfg.spine_assist_iterations < 1:
-            raise ValueError("spine_assist_stiffness must be at most 1e5 with spine_assist_iterations >= 1")
-        b = self.sim.batch
-        self._assist = (
-            b.expand("jnt_stiffness"), b.expand("dof_damping"),
-            [m.joint(j).id for j in spine], [int(m.joint(j).dofadr[0]) for j in spine],
-        )  # fmt: skip
-        self.set_iteration(0)
+        return 0.0 if self._assist is None else self._assist.stiffness
 
     def set_iteration(self, iteration: int) -> None:
         """Tell the environment the training iteration (once per iteration): the spine assist's
         spring follows it."""
-        if self._assist is None:
-            return
-        cfg = self.cfg
-        frac = iteration / cfg.spine_assist_iterations
-        k = cfg.spine_assist_stiffness * 0.01**frac if frac < 1 else 0.0
-        stiffness, damping, jnt, dof = self._assist
-        stiffness[:, jnt] = k
-        damping[:, dof] = self.sim.model.dof_damping[dof] + 0.02 * k
-        self.spine_assist = k
-
-    # -- domain randomisation -------------------------------------------------------------------
-
-    def _init_randomization(self) -> None:
-        r, m, b = self.cfg.randomization, self.sim.model, self.sim.batch
-        self._dr = {}
-        if r.friction:
-            self._dr["geom_friction"] = b.expand("geom_friction")
-        if r.base_mass or r.link_mass or r.com:
-            self._dr["body_mass"] = b.expand("body_mass")
-            self._dr["body_inertia"] = b.expand("body_inertia")
-            self._dr["body_ipos"] = b.expand("body_ipos")
-        if r.gains:
-            self._dr["actuator_gainprm"] = b.expand("actuator_gainprm")
-        self._nominal = {k: getattr(m, k).copy() for k in self._dr}
-        self._base_body = m.body("trunk_front").id
-
-    def _randomize(self, ids: torch.Tensor) -> None:
-        if not self._dr:
-            return
-        r, rng, idx = self.cfg.randomization, self.np_rng, ids.numpy()
-        k = len(idx)
-        if r.friction:
-            mu = rng.uniform(*r.friction_range, size=k)
-            self._dr["geom_friction"][idx, :, 0] = mu[:, None]  # robot and floor: the contact's max
-            self.friction[ids] = torch.from_numpy(mu).float()
-        if "body_mass" in self._dr:
-            mass = np.repeat(self._nominal["body_mass"][None], k, 0)
-            inertia = np.repeat(self._nominal["body_inertia"][None], k, 0)
-            ipos = np.repeat(self._nominal["body_ipos"][None], k, 0)
-            base = self._base_body
-            if r.link_mass:
-                scale = rng.uniform(*r.link_mass_scale, size=(k, mass.shape[1]))
-                scale[:, : base + 1] = 1.0  # world and base are not links
-                mass *= scale
-                inertia *= scale[:, :, None]
-            if r.base_mass:
-                added = rng.uniform(*r.base_mass_range, size=k)
-                ratio = (mass[:, base] + added) / mass[:, base]
-                mass[:, base] *= ratio
-                inertia[:, base] *= ratio[:, None]
-            if r.com:
-                ipos[:, base] += rng.uniform(-r.com_range, r.com_range, size=(k, 3))
-            self._dr["body_mass"][idx] = mass
-            self._dr["body_inertia"][idx] = inertia
-            self._dr["body_ipos"][idx] = ipos
-            self.sim.batch.set_const(idx)
-        if r.gains:
-            gain = np.repeat(self._nominal["actuator_gainprm"][None], k, 0)
-            gain[:, :, 4] *= rng.uniform(*r.gain_scale, size=(k, gain.shape[1]))  # kp
-            gain[:, :, 6] *= rng.uniform(*r.gain_scale, size=(k, gain.shape[1]))  # kd
-            self._dr["actuator_gainprm"][idx] = gain
+        if self._assist is not None:
+            self._assist.set_iteration(iteration)
