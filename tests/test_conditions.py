@@ -75,8 +75,8 @@ def test_a_foot_over_a_bump_touches_down_earlier_by_its_free_fall_time():
     import numpy as np
 
     from scheetah.robot import spec
-    from scheetah.robot.build import BUMP_HALF_SIZE
     from scheetah.sim.batch import BatchSim
+    from scheetah.sim.terrain import BUMP_HALF_SIZE
 
     sim = BatchSim("spine", 2, nthread=1, substeps=1, bumps=1)
     m, leg = sim.model, spec.LEGS[0]

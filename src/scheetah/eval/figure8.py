@@ -196,24 +196,9 @@ def laps(policy: Policy, cfg: Figure8Config, speeds: list[float], tick=None) -> 
     side in one batch (each alone on its floor; the per-step Python and policy work is shared)."""
     k, n = len(speeds), cfg.trials
     robots = k * n
-    heading = start_heading()
     vx = np.repeat(np.asarray(speeds, dtype=np.float64), n)
     gain = np.repeat([pursuit_gain(cfg, v) for v in speeds], n)
-    env = eval_env(
-        policy,
-        robots,
-        cfg.timeout_s,
-        speeds[0],
-        0.0,
-        0.0,
-        accel=RAMP_ACCEL,
-        seed=cfg.seed,
-        friction=cfg.friction,
-    )
-    env.cfg.heading, env.cfg.random_heading = heading, False
-    env.cfg.commands.yaw_accel = (50.0, 50.0)  # the controller's command takes effect at once
-    env.reset()
-    env.command_target[:, 0] = torch.from_numpy(vx).to(env.command_target.dtype)  # each its speed
+    env = _lap_env(policy, cfg, speeds[0], vx)
     path = path_points()
     tracker = Tracker(path, robots)
     obs = env.get_observations()
@@ -259,23 +244,50 @@ def laps(policy: Policy, cfg: Figure8Config, speeds: list[float], tick=None) -> 
         done |= fell
     if tick:
         tick(max(0.0, k * cfg.timeout_s - ticked))  # laps that end early: the rest is done
-    out = []
-    for j in range(k):
-        own = slice(j * n, (j + 1) * n)
-        ok = np.flatnonzero(~failed[own] & np.isfinite(times[own])) + j * n
-        path_err = [np.mean(errors[i]) for i in ok]
-        out.append({
-            "time": float(np.median(times[ok])) if len(ok) else None,
-            "path_error": float(np.mean(path_err)) if len(ok) else None,
-            "velocity_error": float(np.mean([np.mean(speed_err[i]) for i in ok])) if len(ok) else None,
-            "path_error_worst": float(max(path_err)) if len(ok) else None,
-            "completed": len(ok),
-            "trials": n,
-            "gain": float(gain[j * n]),
-            "xy": np.array(xy_log[j]),
-            "qpos": np.array(qpos_log)[:, j],
-        })  # fmt: skip
-    return out
+    qpos = np.array(qpos_log)
+    return [
+        _lap_result(slice(j * n, (j + 1) * n), failed, times, errors, speed_err, gain, xy_log[j], qpos[:, j])
+        for j in range(k)
+    ]
+
+
+def _lap_env(policy: Policy, cfg: Figure8Config, first_vx: float, vx: np.ndarray):
+    """The lap batch's environment, reset: robots at the crossing heading along the path, each
+    commanded its own ``vx``, the yaw-rate command taking effect at once."""
+    env = eval_env(
+        policy,
+        len(vx),
+        cfg.timeout_s,
+        first_vx,
+        0.0,
+        0.0,
+        accel=RAMP_ACCEL,
+        seed=cfg.seed,
+        friction=cfg.friction,
+    )
+    env.cfg.heading, env.cfg.random_heading = start_heading(), False
+    env.cfg.commands.yaw_accel = (50.0, 50.0)  # the controller's command takes effect at once
+    env.reset()
+    env.command_target[:, 0] = torch.from_numpy(vx).to(env.command_target.dtype)  # each its speed
+    return env
+
+
+def _lap_result(own: slice, failed, times, errors, speed_err, gain, xy, qpos) -> dict:
+    """One speed's result from its robots (``own``, their slice of the batch) that finished: the
+    median lap time, the mean path and speed errors over those laps; its first robot's path."""
+    ok = np.flatnonzero(~failed[own] & np.isfinite(times[own])) + own.start
+    path_err = [np.mean(errors[i]) for i in ok]
+    return {
+        "time": float(np.median(times[ok])) if len(ok) else None,
+        "path_error": float(np.mean(path_err)) if len(ok) else None,
+        "velocity_error": float(np.mean([np.mean(speed_err[i]) for i in ok])) if len(ok) else None,
+        "path_error_worst": float(max(path_err)) if len(ok) else None,
+        "completed": len(ok),
+        "trials": own.stop - own.start,
+        "gain": float(gain[own.start]),
+        "xy": np.array(xy),
+        "qpos": qpos,
+    }
 
 
 OUTPUTS = ("results.json", "figure8.png", "figure8.mp4")

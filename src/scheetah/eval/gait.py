@@ -59,17 +59,9 @@ def _circular_mean(phases: np.ndarray) -> float:
     return float((angle / (2 * np.pi)) % 1.0)
 
 
-def analyse(contact: np.ndarray, dt: float, together: float = 0.06) -> dict:
-    """Gait of a (T, 4) contact record sampled every ``dt`` seconds.
-
-    ``together``: two feet whose touchdowns are within this fraction of a stride land "together".
-    """
-    contact = clean(contact)
-    downs = touchdowns(contact)
-    ref = downs[LEGS.index("RL")]
-    if min(len(d) for d in downs) < 3 or len(ref) < 3:
-        return {"gait": "none", "reason": "fewer than 3 touchdowns of some foot", "strides": 0}
-    period = float(np.median(np.diff(ref)))
+def _phases(downs: list[np.ndarray], ref: np.ndarray, period: float) -> dict[str, float]:
+    """Each foot's touchdown phase: the circular mean of its touchdowns' fractions of a stride
+    after the last touchdown of ``ref`` (the left hind foot); NaN for a foot with none after it."""
     phases = []
     for d in downs:
         rel = []
@@ -78,14 +70,15 @@ def analyse(contact: np.ndarray, dt: float, together: float = 0.06) -> dict:
             if len(prev):
                 rel.append((t - prev[-1]) / period)
         phases.append(_circular_mean(np.array(rel) % 1.0) if rel else float("nan"))
-    phase = dict(zip(LEGS, phases, strict=True))
-    duty = contact.mean(0)
-    # aerial phases inside whole strides, each typed by the last foot to leave the floor
-    first, last = ref[0], ref[-1]
-    window = contact[first:last]
+    return dict(zip(LEGS, phases, strict=True))
+
+
+def _flights(contact: np.ndarray, ref: np.ndarray) -> tuple[int, int, int]:
+    """Aerial phases inside whole strides (between ``ref``'s first and last touchdowns), each typed
+    by the last feet to leave the floor: (strides, gathered flights, extended flights)."""
+    window = contact[ref[0] : ref[-1]]
     airborne = ~window.any(1)
     starts = np.flatnonzero(airborne[1:] & ~airborne[:-1]) + 1
-    strides = len(ref) - 1
     gathered = extended = 0
     for a in starts:
         left = [i for i in range(4) if window[a - 1, i]]
@@ -93,8 +86,25 @@ def analyse(contact: np.ndarray, dt: float, together: float = 0.06) -> dict:
             gathered += 1
         else:
             extended += 1
-    aerial = (gathered + extended) / strides if strides else 0.0
-    per_stride = {"gathered": gathered / strides, "extended": extended / strides}
+    return len(ref) - 1, gathered, extended
+
+
+def _gallop(phase: dict[str, float], per_stride: dict[str, float]) -> str:
+    """Both pairs split: rotary or transverse by the leads (which foot of each pair lands first;
+    the lead lands second), and the kind of its flights."""
+    rear_first = "RL" if _circ(phase["RR"] - phase["RL"]) > 0 else "RR"
+    front_first = "FL" if _circ(phase["FR"] - phase["FL"]) > 0 else "FR"
+    rear_lead = "RR" if rear_first == "RL" else "RL"
+    front_lead = "FR" if front_first == "FL" else "FL"
+    same_side = rear_lead[1] == front_lead[1]
+    kind = "transverse gallop" if same_side else "rotary gallop"
+    g, e = per_stride["gathered"] >= 0.5, per_stride["extended"] >= 0.5
+    suspension = "G2" if g and e else "GG" if g else "GE" if e else "G0"
+    return f"{kind} ({suspension})"
+
+
+def _name(phase: dict[str, float], per_stride: dict[str, float], together: float) -> tuple[str, float, float]:
+    """The gait's name from the touchdown phases, and the front and rear pairs' offsets."""
     front = abs(_circ(phase["FL"] - phase["FR"]))
     rear = abs(_circ(phase["RL"] - phase["RR"]))
     diag = (
@@ -117,16 +127,27 @@ def analyse(contact: np.ndarray, dt: float, together: float = 0.06) -> dict:
         # a symmetric gait whose diagonals and laterals are both split: the four-beat walk
         name = "walk"
     else:
-        # both pairs split: which foot of each pair lands first (the lead lands second)
-        rear_first = "RL" if _circ(phase["RR"] - phase["RL"]) > 0 else "RR"
-        front_first = "FL" if _circ(phase["FR"] - phase["FL"]) > 0 else "FR"
-        rear_lead = "RR" if rear_first == "RL" else "RL"
-        front_lead = "FR" if front_first == "FL" else "FL"
-        same_side = rear_lead[1] == front_lead[1]
-        kind = "transverse gallop" if same_side else "rotary gallop"
-        g, e = per_stride["gathered"] >= 0.5, per_stride["extended"] >= 0.5
-        suspension = "G2" if g and e else "GG" if g else "GE" if e else "G0"
-        name = f"{kind} ({suspension})"
+        name = _gallop(phase, per_stride)
+    return name, front, rear
+
+
+def analyse(contact: np.ndarray, dt: float, together: float = 0.06) -> dict:
+    """Gait of a (T, 4) contact record sampled every ``dt`` seconds.
+
+    ``together``: two feet whose touchdowns are within this fraction of a stride land "together".
+    """
+    contact = clean(contact)
+    downs = touchdowns(contact)
+    ref = downs[LEGS.index("RL")]
+    if min(len(d) for d in downs) < 3 or len(ref) < 3:
+        return {"gait": "none", "reason": "fewer than 3 touchdowns of some foot", "strides": 0}
+    period = float(np.median(np.diff(ref)))
+    phase = _phases(downs, ref, period)
+    duty = contact.mean(0)
+    strides, gathered, extended = _flights(contact, ref)
+    aerial = (gathered + extended) / strides if strides else 0.0
+    per_stride = {"gathered": gathered / strides, "extended": extended / strides}
+    name, front, rear = _name(phase, per_stride, together)
     order = sorted(LEGS, key=lambda leg: phase[leg] % 1.0)
     return {
         "gait": name,

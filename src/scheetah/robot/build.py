@@ -289,39 +289,17 @@ def scene_mjcf(variant: str = "spine", include: str | None = None) -> str:
     return ET.tostring(root, encoding="unicode") + "\n"
 
 
-BUMP_HALF_SIZE: tuple[float, float, float] = (0.1, 0.1, 0.05)
-"""Half sizes of a ground bump's box, m: 0.2 m square, raised by sinking less of it into the floor."""
-
-
 @functools.cache
-def _model_xml(variant: str, bumps: int = 0) -> str:
-    if bumps == 0:
-        return scene_mjcf(variant)
-    root = ET.fromstring(scene_mjcf(variant))
-    world = root.find("worldbody")
-    # The bumps collide with the feet alone (contact bit 2, which only the feet carry): a trunk or
-    # thigh on a bump has already fallen, and every other pair the collision stage skips.
-    for geom in root.iter("geom"):
-        if geom.get("name", "").endswith("_foot"):
-            geom.set("contype", "3")
-    for i in range(bumps):
-        # Mocap bodies: each simulation of a batch places its own (the ground differs per robot).
-        body = ET.SubElement(world, "body", {"name": f"bump{i}", "mocap": "true", "pos": "0 0 -1"})
-        ET.SubElement(body, "geom", {
-            "name": f"bump{i}", "type": "box", "size": _fmt(BUMP_HALF_SIZE), "contype": "0",
-            "conaffinity": "2", "friction": f"{spec.FRICTION} 0.005 0.0001",
-            "solref": f"{spec.CONTACT_TIMECONST} 1", "rgba": "0.45 0.42 0.38 1",
-        })  # fmt: skip
-    return ET.tostring(root, encoding="unicode")
+def _model_xml(variant: str) -> str:
+    return scene_mjcf(variant)
 
 
-def load_model(variant: str = "spine", bumps: int = 0):
-    """A compiled ``mujoco.MjModel`` of the robot on a floor (with ``bumps`` movable ground
-    bumps, hidden under the floor until placed)."""
+def load_model(variant: str = "spine"):
+    """A compiled ``mujoco.MjModel`` of the robot on a floor."""
     import mujoco
 
     spec.check_variant(variant)
-    return mujoco.MjModel.from_xml_string(_model_xml(variant, bumps))
+    return mujoco.MjModel.from_xml_string(_model_xml(variant))
 
 
 # --- URDF -------------------------------------------------------------------------------------

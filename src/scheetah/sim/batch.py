@@ -45,7 +45,12 @@ class BatchSim:
         if num_envs < 1:
             raise ValueError(f"num_envs must be at least 1, got {num_envs}")
         self.robot = robot
-        self.model = build.load_model(robot, bumps)
+        if bumps:
+            from scheetah.sim.terrain import scene_with_bumps
+
+            self.model = mujoco.MjModel.from_xml_string(scene_with_bumps(robot, bumps))
+        else:
+            self.model = build.load_model(robot)
         m = self.model
         if timestep is not None:
             m.opt.timestep = timestep

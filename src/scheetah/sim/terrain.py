@@ -10,11 +10,39 @@ position start flat, so that no foot starts inside one.
 
 from __future__ import annotations
 
+import functools
 import math
+import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from scheetah.robot.build import BUMP_HALF_SIZE
+from scheetah.robot import spec
+from scheetah.robot.build import scene_mjcf
+
+BUMP_HALF_SIZE: tuple[float, float, float] = (0.1, 0.1, 0.05)
+"""Half sizes of a ground bump's box, m: 0.2 m square, raised by sinking less of it into the floor."""
+
+
+@functools.cache
+def scene_with_bumps(variant: str, count: int) -> str:
+    """The robot's scene (``build.scene_mjcf``) with ``count`` bumps, hidden under the floor until
+    placed. They are mocap bodies, so each simulation of a batch places its own; they collide with
+    the feet alone (contact bit 2, which only the feet carry): a trunk or thigh on a bump has
+    already fallen, and every other pair the collision stage skips."""
+    root = ET.fromstring(scene_mjcf(variant))
+    world = root.find("worldbody")
+    for geom in root.iter("geom"):
+        if geom.get("name", "").endswith("_foot"):
+            geom.set("contype", "3")
+    size = " ".join(f"{x:g}" for x in BUMP_HALF_SIZE)
+    for i in range(count):
+        body = ET.SubElement(world, "body", {"name": f"bump{i}", "mocap": "true", "pos": "0 0 -1"})
+        ET.SubElement(body, "geom", {
+            "name": f"bump{i}", "type": "box", "size": size, "contype": "0", "conaffinity": "2",
+            "friction": f"{spec.FRICTION} 0.005 0.0001", "solref": f"{spec.CONTACT_TIMECONST} 1",
+            "rgba": "0.45 0.42 0.38 1",
+        })  # fmt: skip
+    return ET.tostring(root, encoding="unicode")
 
 
 class BumpField:
