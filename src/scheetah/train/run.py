@@ -255,8 +255,7 @@ def train(
         )
     if on_ready is not None:
         on_ready()
-    if start > 0:
-        _purge_tensorboard_from(runner, start)
+    _quiet_logging_writer(runner, purge_from=start)
     return _learn(runner, env, cfg, run_dir, start, show_progress, rank, world)
 
 
@@ -284,19 +283,21 @@ def _start(runner: Runner, cfg: TaskConfig, run_dir: Path, resume: bool, rank: i
     return 0
 
 
-def _purge_tensorboard_from(runner: Runner, start: int) -> None:
-    """Redone iterations replace what an interrupted run logged for them (TensorBoard's
-    ``purge_step``) instead of appearing twice."""
+def _quiet_logging_writer(runner: Runner, purge_from: int) -> None:
+    """rsl-rl's TensorBoard writer, started without its "Storing git diff" lines (they break the
+    progress bar), and, on a resumed run, with redone iterations replacing what an interrupted run
+    logged for them (TensorBoard's ``purge_step``) instead of appearing twice."""
     logger = runner.logger
     original = logger.init_logging_writer
 
     def init_logging_writer() -> None:
-        original()
+        with contextlib.redirect_stdout(io.StringIO()):
+            original()
         from torch.utils.tensorboard import SummaryWriter
 
-        if isinstance(logger.writer, SummaryWriter):
+        if purge_from > 0 and isinstance(logger.writer, SummaryWriter):
             logger.writer.close()
-            logger.writer = SummaryWriter(log_dir=logger.log_dir, flush_secs=10, purge_step=start)
+            logger.writer = SummaryWriter(log_dir=logger.log_dir, flush_secs=10, purge_step=purge_from)
 
     logger.init_logging_writer = init_logging_writer  # type: ignore[method-assign]
 
