@@ -413,3 +413,14 @@ def test_init_from_rigid_carries_the_rigid_policy_over_to_the_spine(finished_run
     last = bad.stderr.strip().splitlines()[-1]
     assert bad.returncode == 2 and "--init-from-rigid" in last and "spine, not rigid" in last
     assert not (tmp_path / "runs2").exists()
+
+
+def test_curves_compares_runs_by_policy_steps(finished_run, tmp_path):
+    from scheetah.cli import main
+    from scheetah.train.curves import curriculum_by_steps
+
+    lin = curriculum_by_steps(finished_run)["max_lin_vel_x"]
+    assert [s for s, _ in lin] == [16 * 8, 2 * 16 * 8, 3 * 16 * 8]  # (iteration + 1) x robots x steps
+    out = tmp_path / "cmp.png"
+    assert main(["curves", str(finished_run), str(finished_run), "--out", str(out)]) == 0
+    assert out.stat().st_size > 10_000

@@ -174,9 +174,17 @@ def cmd_export(args: argparse.Namespace) -> int:
 def cmd_curves(args: argparse.Namespace) -> int:
     from scheetah.train.curves import milestone_lines, milestones, plot, read_scalars
 
-    run_dir = Path(args.run_dir)
-    if not (run_dir / "config.json").is_file():
-        raise UserError(f"{run_dir} is not a run directory (no config.json)")
+    run_dirs = [Path(d) for d in args.run_dir]
+    for run_dir in run_dirs:
+        if not (run_dir / "config.json").is_file():
+            raise UserError(f"{run_dir} is not a run directory (no config.json)")
+    if len(run_dirs) > 1:
+        from scheetah.checks import writable_file
+        from scheetah.train.curves import compare
+
+        print(compare(run_dirs, writable_file(args.out or "curriculum.png", "--out")))
+        return 0
+    run_dir = run_dirs[0]
     scalars = read_scalars(run_dir)
     print(plot(run_dir, Path(args.out) if args.out else run_dir / "curves.png", scalars))
     for line in milestone_lines(milestones(run_dir, scalars)):
@@ -280,8 +288,13 @@ def add_curves_parser(sub) -> None:
         help="plot a run's TensorBoard curves (rewards, curriculum) to a PNG and print its milestones",
         description="Plot a run's TensorBoard curves to a PNG, then print, for each curriculum milestone "
         "(2, 4, 6 m/s; 2, 4, 6 rad/s where the yaw range grows), the first iteration whose command range "
-        "reached it, the policy steps and the training hours it took.",
+        "reached it, the policy steps and the training hours it took. Given several runs, plot their "
+        "command ceilings against policy steps on one PNG instead.",
     )
-    curves.add_argument("run_dir", help="a run directory of scheetah train")
-    curves.add_argument("--out", help="PNG to write (default: RUN_DIR/curves.png)")
+    curves.add_argument(
+        "run_dir", nargs="+", help="a run directory of scheetah train; several: their curricula compared"
+    )
+    curves.add_argument(
+        "--out", help="PNG to write (default: RUN_DIR/curves.png; with several runs curriculum.png)"
+    )
     curves.set_defaults(func=cmd_curves)

@@ -226,35 +226,95 @@ def to_jsonable(obj):
     return obj
 
 
-def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, width: int = 480,
-          height: int = 360, follow_height: bool = False, distance: float = 2.4):  # fmt: skip
-    """An MP4 of one robot's recorded states (MuJoCo renderer, camera following the base; also its
-    height with ``follow_height``, for drops)."""
-    import imageio.v3 as iio
+def motion(qpos: np.ndarray, dt: float, window_s: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+    """Forward speed along the base's heading (m/s) and yaw rate (rad/s) of the base at each row of
+    ``(T, nq)`` states ``dt`` apart, from the states alone, each the mean over the last ``window_s``
+    (a galloping base's own speed swings with every stride). A reset between rows (a fall, or the
+    next clip of a concatenated video) counts as standing still, not as a leap."""
+    w, x, y, z = qpos[:, 3:7].T
+    yaw = np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+    step = np.diff(qpos[:, :2], axis=0, prepend=qpos[:1, :2])
+    turn = np.diff(yaw, prepend=yaw[:1])
+    jump = (np.linalg.norm(step, axis=1) > 0.2) | (np.abs(turn) > 1.0)  # 10 m/s, 50 rad/s at 50 Hz
+    step[jump], turn[jump] = 0.0, 0.0
+    forward = (step[:, 0] * np.cos(yaw) + step[:, 1] * np.sin(yaw)) / dt
+    n = max(1, round(window_s / dt))
+
+    def trailing(a: np.ndarray) -> np.ndarray:
+        c = np.cumsum(np.r_[0.0, a])
+        i = np.arange(1, len(a) + 1)
+        return (c[i] - c[np.maximum(0, i - n)]) / np.minimum(i, n)
+
+    return trailing(forward), trailing(turn / dt)
+
+
+def captions(qpos: np.ndarray, dt: float, title: str, command: np.ndarray | None = None,
+             yaw: bool | None = None, window_s: float = 0.5) -> list[list[str]]:  # fmt: skip
+    """The lines a video writes on each row of ``(T, nq)`` states ``dt`` apart: ``title``, the time,
+    the commanded (``command``, ``(T, 3)``, when given) and measured forward speed, and the yaw rate
+    when ``yaw`` (default: when the command turns)."""
+    vx, wz = motion(qpos, dt, window_s)
+    if yaw is None:
+        yaw = command is not None and bool(np.any(command[:, 2] != 0))
+    mean = f"measured {window_s:g} s mean"
+    rows = []
+    for i in range(len(qpos)):
+        lines = [title, f"t = {(i + 1) * dt:5.2f} s"]
+        cmd = "" if command is None else f"commanded {command[i, 0]:5.2f}, "
+        lines.append(f"forward speed  {cmd}{mean} {vx[i]:5.2f} m/s")
+        if yaw:
+            cmd = "" if command is None else f"commanded {command[i, 2]:5.2f}, "
+            lines.append(f"yaw rate  {cmd}{mean} {wz[i]:5.2f} rad/s")
+        rows.append(lines)
+    return rows
+
+
+def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, width: int = 1280,
+          height: int = 720, distance: float = 1.7, captions: list[list[str]] | None = None,
+          azimuth: float = 60.0, elevation: float = -20.0):  # fmt: skip
+    """An MP4 of one robot's recorded states: MuJoCo's tracking camera on the base body
+    (``trunk_front``; it follows the whole robot's centre of mass, heights too, so drops stay in
+    frame) ``distance`` m away, from behind its right side at the start (``azimuth`` 60°; the
+    camera keeps its compass bearing while the robot turns). ``captions``: lines written on the
+    frame of each row of ``qpos`` (:func:`captions`)."""
+    import imageio_ffmpeg
     import mujoco
 
+    from scheetah.caption import write
     from scheetah.robot import build
 
     model = build.load_model(robot)
     # Software rendering (EGL on the CPU): a 1024 shadow map, no multisampling and no floor
     # reflection take 87 ms a frame against 336 with the model's 4096 / 4 / reflection (at
-    # 480 x 360), so the eight videos of `eval all` take seconds, not minutes.
+    # 480 x 360; 130 ms at 1280 x 720), so the eight videos of `eval all` take a minute or two.
     model.vis.quality.shadowsize, model.vis.quality.offsamples = 1024, 0
+    model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
+    model.vis.global_.offheight = max(model.vis.global_.offheight, height)
     data = mujoco.MjData(model)
     cam = mujoco.MjvCamera()
-    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-    cam.azimuth, cam.elevation, cam.distance = 150.0, -15.0, distance
-    frames = []
-    with mujoco.Renderer(model, height, width) as renderer:
-        for q in qpos[::every]:
-            data.qpos[:] = q
-            mujoco.mj_forward(model, data)
-            z = max(0.3, float(data.qpos[2])) if follow_height else 0.3
-            cam.lookat[:] = (data.qpos[0] - 0.15, data.qpos[1], z)
-            renderer.update_scene(data, camera=cam)
-            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-            frames.append(renderer.render().copy())
-    iio.imwrite(path, np.stack(frames), plugin="FFMPEG", fps=fps, codec="libx264", macro_block_size=1)
+    cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+    cam.trackbodyid = int(model.jnt_bodyid[0])  # the free joint's body, trunk_front
+    cam.azimuth, cam.elevation, cam.distance = azimuth, elevation, distance
+    # streamed to ffmpeg frame by frame: 15 s of 720p frames would be 1 GB in memory. CRF 30 keeps
+    # a 15 s clip near 1 MB (the floor's checkerboard is most of what it encodes)
+    writer = imageio_ffmpeg.write_frames(
+        str(path), (width, height), fps=fps, codec="libx264", macro_block_size=1, quality=None,
+        output_params=["-crf", "30", "-preset", "medium"], ffmpeg_log_level="error",
+    )  # fmt: skip
+    writer.send(None)
+    try:
+        with mujoco.Renderer(model, height, width) as renderer:
+            for i in range(0, len(qpos), every):
+                data.qpos[:] = qpos[i]
+                mujoco.mj_forward(model, data)
+                renderer.update_scene(data, camera=cam)
+                renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+                frame = renderer.render()
+                if captions is not None:
+                    frame = write(frame, captions[i])
+                writer.send(np.ascontiguousarray(frame))
+    finally:
+        writer.close()
     return path
 
 

@@ -122,3 +122,48 @@ def plot(run_dir: Path, out: Path, scalars: dict[str, list[tuple[int, float]]] |
 def write_json(run_dir: Path, out: Path) -> Path:
     out.write_text(json.dumps(read_scalars(run_dir)))
     return out
+
+
+def curriculum_by_steps(run_dir: Path, scalars: dict | None = None) -> dict[str, list[tuple[float, float]]]:
+    """The run's command ceilings (m/s forward, rad/s yaw) against the policy steps collected by
+    the end of each iteration: the curves that compare runs of different sizes fairly."""
+    scalars = read_scalars(run_dir) if scalars is None else scalars
+    cfg = json.loads((run_dir / "config.json").read_text())
+    per_it = int(cfg["env"]["num_envs"]) * int(cfg["ppo"]["num_steps_per_env"])
+    return {
+        tag.split("/")[-1]: [((it + 1) * per_it, v) for it, v in scalars.get(tag, [])]
+        for tag in ("Curriculum/max_lin_vel_x", "Curriculum/max_ang_vel_z")
+    }
+
+
+def compare(run_dirs: list[Path], out: Path, labels: list[str] | None = None) -> Path:
+    """One PNG: each run's forward (and yaw, where it grows) command ceiling against policy steps."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    # a recipe's stage folder (01-gallop) says little alone: name it with its recipe run
+    labels = labels or [f"{d.parent.name}/{d.name}" if d.name[:2].isdigit() else d.name for d in run_dirs]
+    curves = [curriculum_by_steps(d) for d in run_dirs]
+    grows = [
+        k for k in ("max_lin_vel_x", "max_ang_vel_z") if any(len({v for _, v in c[k]}) > 1 for c in curves)
+    ]
+    grows = grows or ["max_lin_vel_x"]
+    fig, axes = plt.subplots(len(grows), 1, figsize=(9, 3.6 * len(grows)), squeeze=False)
+    for ax, key in zip(axes[:, 0], grows, strict=True):
+        for label, c in zip(labels, curves, strict=True):
+            if c[key]:
+                steps, values = zip(*c[key], strict=True)
+                ax.plot([s / 1e6 for s in steps], values, label=label, lw=1.3)
+        unit = "m/s" if key == "max_lin_vel_x" else "rad/s"
+        ax.set_ylabel(f"{'forward' if unit == 'm/s' else 'yaw-rate'} command ceiling ({unit})")
+        ax.set_xlabel("policy steps (millions)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("curriculum against policy steps")
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
