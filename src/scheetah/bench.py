@@ -54,6 +54,16 @@ class BenchConfig(C.Checked):
     """torch.compile the networks of the ``train`` row (about 35 s of compilation first)."""
     peers: bool = True
     """Also measure MuJoCo Warp on the CPU as a peer row, if it is installed."""
+    conditions: bool = False
+    """Measure the env and training with the recipes' conditions on (action latency and ground
+    bumps; both change the step, the other conditions only its numbers)."""
+
+
+def _env_config(robot: str, n: int, threads: int, conditions: bool, seed: int = 0):
+    from scheetah.envs.config import DomainRandConfig, EnvConfig
+
+    rand = DomainRandConfig(latency=conditions, bumps=conditions)
+    return EnvConfig(robot=robot, num_envs=n, threads=threads, seed=seed, randomization=rand)
 
 
 def _rate(fn: Callable[[], int], seconds: float) -> float:
@@ -75,11 +85,10 @@ class _Rows:
     rounds so that a drift of the machine's speed hits them all alike.
     """
 
-    def __init__(self, robot: str, n: int, threads: int, seed: int = 0):
-        from scheetah.envs.config import EnvConfig
+    def __init__(self, robot: str, n: int, threads: int, seed: int = 0, conditions: bool = False):
         from scheetah.envs.locomotion import LocomotionEnv
 
-        self.env = LocomotionEnv(EnvConfig(robot=robot, num_envs=n, threads=threads, seed=seed))
+        self.env = LocomotionEnv(_env_config(robot, n, threads, conditions, seed))
         self.n, self.threads = n, threads
         self.gen = torch.Generator().manual_seed(seed)
         for _ in range(25):  # 0.5 s: robots leave their reset poses
@@ -180,14 +189,14 @@ def _median_rounds(
 
 
 def train_rate(
-    robot: str, n: int, threads: int, iterations: int, hidden: tuple[int, ...], compile: bool = False
-) -> dict:
+    robot: str, n: int, threads: int, iterations: int, hidden: tuple[int, ...], compile: bool = False,
+    conditions: bool = False,
+) -> dict:  # fmt: skip
     """Whole PPO iterations (collection + update), as physics steps simulated per second."""
-    from scheetah.envs.config import EnvConfig
     from scheetah.envs.locomotion import LocomotionEnv
     from scheetah.train.ppo import PPOConfig, make_runner
 
-    env = LocomotionEnv(EnvConfig(robot=robot, num_envs=n, threads=threads))
+    env = LocomotionEnv(_env_config(robot, n, threads, conditions))
     ppo = PPOConfig(hidden_dims=hidden, save_interval=10**9, compile=compile)
     runner = make_runner(env, ppo, log_dir=None)
     runner.learn(1)  # warm-up: allocations, first normaliser pass
@@ -204,9 +213,14 @@ def run(cfg: BenchConfig, progress: Callable[[str], None] = print) -> dict:
 
     threads = cfg.threads or default_threads()
     torch.set_num_threads(threads)
-    out: dict = {"robot": cfg.robot, "num_envs": cfg.num_envs, "threads": threads}
+    out: dict = {
+        "robot": cfg.robot,
+        "num_envs": cfg.num_envs,
+        "threads": threads,
+        "conditions": cfg.conditions,
+    }
     progress(f"warming up {cfg.num_envs} robots ...")
-    rows = _Rows(cfg.robot, cfg.num_envs, threads)
+    rows = _Rows(cfg.robot, cfg.num_envs, threads, conditions=cfg.conditions)
     progress("ceiling (mujoco.rollout, mujoco.batch) and env, interleaved ...")
     out.update(
         _median_rounds(
@@ -222,7 +236,7 @@ def run(cfg: BenchConfig, progress: Callable[[str], None] = print) -> dict:
     out["ceiling"] = max(out["ceiling_rollout"], out["ceiling_batch"])
     if threads > 1:
         progress("env and ceiling, 1 thread ...")
-        one = _Rows(cfg.robot, cfg.num_envs, 1)
+        one = _Rows(cfg.robot, cfg.num_envs, 1, conditions=cfg.conditions)
         r1 = _median_rounds({"env": one.env_rate, "ceiling": one.ceiling_batch}, 2 * cfg.seconds, rounds=2)
         out["env_1thread"], out["ceiling_1thread"] = r1["env"], r1["ceiling"]
         out["env_thread_scaling"] = out["env"] / out["env_1thread"]
@@ -233,7 +247,11 @@ def run(cfg: BenchConfig, progress: Callable[[str], None] = print) -> dict:
     if cfg.train_iterations > 0:
         progress("train ...")
         hidden = tuple(int(h) for h in cfg.hidden_dims.split(","))
-        out.update(train_rate(cfg.robot, cfg.num_envs, threads, cfg.train_iterations, hidden, cfg.compile))
+        out.update(
+            train_rate(
+                cfg.robot, cfg.num_envs, threads, cfg.train_iterations, hidden, cfg.compile, cfg.conditions
+            )
+        )
         out["train_hidden_dims"] = cfg.hidden_dims
     if cfg.peers:
         from scheetah.peers import measure_mujoco_warp
