@@ -17,7 +17,9 @@ def _font(size: int):
     return ImageFont.truetype(str(Path(matplotlib.get_data_path()) / "fonts/ttf/DejaVuSans.ttf"), size)
 
 
-def write(frame: np.ndarray, lines: list[str], size: int | None = None, corner: str = "top-left") -> np.ndarray:
+def write(
+    frame: np.ndarray, lines: list[str], size: int | None = None, corner: str = "top-left"
+) -> np.ndarray:
     """``frame`` (H, W, 3 uint8) with ``lines`` in white on a dark translucent box in ``corner``
     (top-left or top-right); ``size``: the font's height in pixels, 1/28 of the frame's by default."""
     lines = [line for line in lines if line]

@@ -25,6 +25,7 @@ COMMANDS = {
     "export": "make a policy folder from a run: ONNX + policy.json, checkpoint, config, commands, curves",
     "curves": "plot a run's TensorBoard curves (rewards, curriculum) to a PNG and print its milestones",
     "eval": "measure policies (experiments write results.json and plots)",
+    "analyse": "measurements that explain a training result",
 }
 """Each command's one-line help, in ``--help``'s order: what a command not being run shows. Its
 parser proper, built only when it is the one named, sets the same line (tests/test_help.py)."""
@@ -39,6 +40,7 @@ _BUILDERS = {
     "export": ("train", "add_export_parser"),
     "curves": ("train", "add_curves_parser"),
     "eval": ("evaluate", "add_eval_parser", _Parser),
+    "analyse": ("analyse", "add_analyse_parser", _Parser),
 }
 """Each command's parser builder in ``scheetah.commands``: module, function and, for a command with
 subcommands of its own, their parser class."""
@@ -80,7 +82,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
 def _command_name(args: argparse.Namespace) -> str:
     """The whole subcommand that ran, e.g. ``eval speed`` or ``model export``."""
     words = [args.command]
-    for attr in ("experiment", "model_command"):
+    for attr in ("experiment", "model_command", "analysis"):
         if getattr(args, attr, None):
             words.append(getattr(args, attr))
     return " ".join(words)

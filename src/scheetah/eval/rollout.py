@@ -226,13 +226,18 @@ def to_jsonable(obj):
     return obj
 
 
+def _yaw(qpos: np.ndarray) -> np.ndarray:
+    """The base's heading at each row of ``(T, nq)`` states, rad, unwrapped."""
+    w, x, y, z = qpos[:, 3:7].T
+    return np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
 def motion(qpos: np.ndarray, dt: float, window_s: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
     """Forward speed along the base's heading (m/s) and yaw rate (rad/s) of the base at each row of
     ``(T, nq)`` states ``dt`` apart, from the states alone, each the mean over the last ``window_s``
     (a galloping base's own speed swings with every stride). A reset between rows (a fall, or the
     next clip of a concatenated video) counts as standing still, not as a leap."""
-    w, x, y, z = qpos[:, 3:7].T
-    yaw = np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+    yaw = _yaw(qpos)
     step = np.diff(qpos[:, :2], axis=0, prepend=qpos[:1, :2])
     turn = np.diff(yaw, prepend=yaw[:1])
     jump = (np.linalg.norm(step, axis=1) > 0.2) | (np.abs(turn) > 1.0)  # 10 m/s, 50 rad/s at 50 Hz
@@ -271,11 +276,13 @@ def captions(qpos: np.ndarray, dt: float, title: str, command: np.ndarray | None
 
 def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, width: int = 1280,
           height: int = 720, distance: float = 1.7, captions: list[list[str]] | None = None,
-          azimuth: float = 60.0, elevation: float = -20.0):  # fmt: skip
+          azimuth: float = 60.0, elevation: float = -20.0, follow_heading: bool = False):  # fmt: skip
     """An MP4 of one robot's recorded states: MuJoCo's tracking camera on the base body
     (``trunk_front``; it follows the whole robot's centre of mass, heights too, so drops stay in
-    frame) ``distance`` m away, from behind its right side at the start (``azimuth`` 60°; the
-    camera keeps its compass bearing while the robot turns). ``captions``: lines written on the
+    frame) ``distance`` m away, from behind its right side (``azimuth`` 60° from the robot's
+    heading at the start). The camera keeps that compass bearing while the robot turns (a spin in
+    place is seen to spin) unless ``follow_heading``: then it swings with the heading's mean over
+    the last second, for straight runs whose heading drifts. ``captions``: lines written on the
     frame of each row of ``qpos`` (:func:`captions`)."""
     import imageio_ffmpeg
     import mujoco
@@ -294,7 +301,8 @@ def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, wid
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
     cam.trackbodyid = int(model.jnt_bodyid[0])  # the free joint's body, trunk_front
-    cam.azimuth, cam.elevation, cam.distance = azimuth, elevation, distance
+    cam.azimuth, cam.elevation, cam.distance = azimuth + np.degrees(_yaw(qpos[:1])[0]), elevation, distance
+    heading, second = _yaw(qpos), fps * every  # rows of qpos in a second of real time
     # streamed to ffmpeg frame by frame: 15 s of 720p frames would be 1 GB in memory. CRF 30 keeps
     # a 15 s clip near 1 MB (the floor's checkerboard is most of what it encodes)
     writer = imageio_ffmpeg.write_frames(
@@ -307,6 +315,8 @@ def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, wid
             for i in range(0, len(qpos), every):
                 data.qpos[:] = qpos[i]
                 mujoco.mj_forward(model, data)
+                if follow_heading:
+                    cam.azimuth = azimuth + np.degrees(heading[max(0, i - second) : i + 1].mean())
                 renderer.update_scene(data, camera=cam)
                 renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
                 frame = renderer.render()

@@ -1,0 +1,1 @@
+"""Analyses of trained policies that explain a training result (``scheetah analyse ...``)."""
