@@ -17,7 +17,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 COMMANDS = {
-    "render": "film the robot standing, then dropped from 2 m, to an MP4 and a PNG strip (offscreen)",
+    "render": "film the robot standing, then dropped from 2 m with no policy (lands as it falls), offscreen",
     "bench": "physics steps/s of the bare engine, the env, a naive loop and PPO training, in one run",
     "play": "drive a policy: the viewer and the keyboard with a display, a video without one",
     "model": "the robot model: export it, write its files, describe it",

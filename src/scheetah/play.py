@@ -50,8 +50,8 @@ def has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def record(cfg: PlayConfig, width: int = 640, height: int = 480, fps: int = 50) -> Path:
-    from scheetah.eval.rollout import eval_env, run, video
+def record(cfg: PlayConfig, width: int = 1280, height: int = 720, fps: int = 50) -> Path:
+    from scheetah.eval.rollout import eval_env, run, speed_captions, video
     from scheetah.policy import resolve
 
     policy = resolve(cfg.policy, cfg.robot, "gallop")
@@ -61,9 +61,10 @@ def record(cfg: PlayConfig, width: int = 640, height: int = 480, fps: int = 50) 
     out.mkdir(parents=True, exist_ok=True)
     path = out / f"{policy.task}-{policy.robot}-vx{cfg.vx:g}-wz{cfg.wz:g}.mp4"
     every = max(1, round(1.0 / (fps * env.dt)))  # every control step at 50 fps: real time
-    return video(
-        policy.robot, trace.qpos, path, fps=fps, every=every, width=width, height=height, distance=2.2
-    )
+    title = f"{policy.task}-{policy.robot}: play, command v_x {cfg.vx:g} m/s, yaw rate {cfg.wz:g} rad/s"
+    text = speed_captions(trace.qpos, env.dt, title, trace.command[:, 0])
+    return video(policy.robot, trace.qpos, path, fps=fps, every=every, width=width, height=height,
+                 captions=text, follow_heading=cfg.wz == 0)  # fmt: skip
 
 
 ARROWS = {265: (0, 0.5), 264: (0, -0.5), 263: (2, 0.5), 262: (2, -0.5)}

@@ -14,12 +14,16 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco  # noqa: E402
 
 from scheetah import checks as C  # noqa: E402
+from scheetah.caption import write  # noqa: E402
+from scheetah.eval.progress import start  # noqa: E402
 from scheetah.robot import build, spec  # noqa: E402
 
 
 @dataclass
 class RenderConfig(C.Checked):
-    """What ``scheetah render`` films: the robot standing at ``home``, then dropped."""
+    """What ``scheetah render`` films: the robot standing at ``home``, then dropped. No policy runs:
+    the motors only hold the home pose, so the robot falls as a rigid pose and lands as it falls
+    (from 2 m, on its back): a look at the model and the engine, not at a controller."""
 
     RULES = {
         "robot": C.one_of(*spec.VARIANTS),
@@ -39,7 +43,7 @@ class RenderConfig(C.Checked):
     stand_seconds: float = 3.0
     """How long the robot stands holding the home targets."""
     drop_height: float = 2.0
-    """Height of the base at the start of the drop, m."""
+    """Height of the base at the start of the drop, m (no policy runs: it lands as it falls)."""
     drop_seconds: float = 3.0
     """How long the drop is filmed."""
     width: int = 640
@@ -67,8 +71,12 @@ def simulate_frames(
     seconds: float,
     fps: int,
     follow: bool = False,
+    tick=None,
+    caption=None,
 ) -> tuple[list[np.ndarray], mujoco.MjData]:
-    """Reset to ``home`` with the base at ``base_height``, hold the home targets, film."""
+    """Reset to ``home`` with the base at ``base_height``, hold the home targets, film.
+    ``tick(seconds)`` after each frame (a progress bar); ``caption(t)``: lines written on the
+    frame at ``t`` s."""
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
     data.qpos[2] = base_height
@@ -80,8 +88,11 @@ def simulate_frames(
         if follow:
             cam.lookat[2] = max(0.3, data.qpos[2] - 0.1)
         renderer.update_scene(data, camera=cam)
-        frames.append(renderer.render().copy())
+        frame = renderer.render().copy()
+        frames.append(frame if caption is None else write(frame, caption(data.time)))
         mujoco.mj_step(model, data, nstep=steps_per_frame)
+        if tick:
+            tick(1.0 / fps)
     return frames, data
 
 
@@ -108,8 +119,10 @@ def strip(frames: list[np.ndarray], count: int) -> np.ndarray:
     return np.concatenate([frames[i] for i in idx], axis=1)
 
 
-def render(cfg: RenderConfig) -> dict[str, Path]:
-    """Film standing then dropping; write ``<robot>_stand_drop.mp4``, a strip and a still."""
+def render(cfg: RenderConfig, progress=None) -> dict[str, Path]:
+    """Film standing then dropping; write ``<robot>_stand_drop.mp4``, a strip and a still.
+    ``progress``: what the experiments take (:func:`scheetah.eval.progress.start`): a ``Bar``
+    draws one in filmed seconds on stderr."""
     spec.check_variant(cfg.robot)
     import imageio.v3 as iio
 
@@ -124,9 +137,24 @@ def render(cfg: RenderConfig) -> dict[str, Path]:
     for path in paths.values():
         writable_file(path)
     model = build.load_model(cfg.robot)
+    bar = start(progress, f"render {cfg.robot}", cfg.stand_seconds + cfg.drop_seconds)
+
+    def standing(t: float) -> list[str]:
+        return [f"{cfg.robot}: standing, t = {t:.1f} s", "no policy: motors hold the home pose"]
+
+    def dropped(t: float) -> list[str]:
+        return [f"{cfg.robot}: dropped from {cfg.drop_height:g} m, {t:.1f} s after release",
+                "no policy: it lands as it falls"]  # fmt: skip
+
     with mujoco.Renderer(model, cfg.height, cfg.width) as renderer:
-        stand, _ = simulate_frames(model, renderer, spec.HOME_HEIGHT, cfg.stand_seconds, cfg.fps)
-        drop, _ = simulate_frames(model, renderer, cfg.drop_height, cfg.drop_seconds, cfg.fps, follow=True)
+        stand, _ = simulate_frames(
+            model, renderer, spec.HOME_HEIGHT, cfg.stand_seconds, cfg.fps, tick=bar.tick, caption=standing
+        )
+        drop, _ = simulate_frames(
+            model, renderer, cfg.drop_height, cfg.drop_seconds, cfg.fps, follow=True, tick=bar.tick,
+            caption=dropped,
+        )  # fmt: skip
+    bar.close()
     frames = stand + drop
     iio.imwrite(
         paths["video"], np.stack(frames), plugin="FFMPEG", fps=cfg.fps, codec="libx264", macro_block_size=1

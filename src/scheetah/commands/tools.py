@@ -14,11 +14,12 @@ from scheetah.errors import UserError
 
 def cmd_render(args: argparse.Namespace) -> int:
     from scheetah.checks import writable_dir
+    from scheetah.eval.progress import Bar
     from scheetah.render import RenderConfig, render
 
     cfg = config_from_args(RenderConfig, args)
     writable_dir(cfg.out)  # before filming, which writes last
-    paths = render(cfg)
+    paths = render(cfg, progress=Bar())
     for kind, path in paths.items():
         print(f"{kind:>6}: {path}")
     return 0
@@ -117,9 +118,11 @@ def add_render_parser(sub) -> None:
 
     render = sub.add_parser(
         "render",
-        help="film the robot standing, then dropped from 2 m, to an MP4 and a PNG strip (offscreen)",
+        help="film the robot standing, then dropped from 2 m with no policy (lands as it falls), offscreen",
         description="Film the robot standing at home, then dropped from --drop-height, offscreen "
-        "with MuJoCo's renderer: writes an MP4, a PNG strip and a still picture into --out.",
+        "with MuJoCo's renderer: writes an MP4, a PNG strip and a still picture into --out. No policy "
+        "runs: the motors only hold the home pose, so the dropped robot does not right itself (from "
+        "2 m it lands on its back); `scheetah eval righting` drops it with the righting policy.",
     )
     add_config_args(render, RenderConfig, choices={"robot": VARIANTS})
     render.set_defaults(func=cmd_render)

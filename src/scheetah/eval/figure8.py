@@ -310,9 +310,12 @@ def evaluate(cfg: Figure8Config, progress=None) -> dict:
     (out / "results.json").write_text(json.dumps(result, indent=2))
     _plot(done, out / "figure8.png", policy)
     if cfg.video and done:
-        from scheetah.eval.rollout import video
+        from scheetah.eval.rollout import speed_captions, video
 
-        video(policy.robot, next(iter(done.values()))["qpos"], out / "figure8.mp4")
+        speed, first = next(iter(done.items()))
+        title = f"{policy.robot}: figure-8 at a commanded {speed} m/s"
+        captions = speed_captions(first["qpos"], float(policy.desc["control_dt"]), title, yaw=True)
+        video(policy.robot, first["qpos"], out / "figure8.mp4", captions=captions)
     return result
 
 
@@ -323,14 +326,30 @@ def _plot(laps: dict, path: Path, policy: Policy) -> None:
     import matplotlib.pyplot as plt
 
     ref = path_points()
-    fig, ax = plt.subplots(figsize=(9, 4))
-    ax.plot(ref[:, 0], ref[:, 1], "k--", lw=1, label="path")
+    fig, ax = plt.subplots(figsize=(9, 5.6))
+    to_follow = f"the path to follow: {RADIUS:g} m arcs, {STRAIGHT:g} m straights"
+    ax.plot(ref[:, 0], ref[:, 1], "k--", lw=1, label=to_follow)
     for vx, r in laps.items():
-        ax.plot(r["xy"][:, 0], r["xy"][:, 1], lw=1.2, label=f"v_x {vx} m/s")
+        if r["time"] is None:
+            how = f"no lap of {r['trials']} finished"
+        else:
+            off, speed = r["path_error"] * 100, r["velocity_error"]
+            how = f"lap {r['time']:.1f} s, {off:.1f} cm mean off the path, mean speed error {speed:.2f} m/s"
+            how += f" ({r['completed']} of {r['trials']} laps)"
+        ax.plot(r["xy"][:, 0], r["xy"][:, 1], lw=1.2, label=f"v_x {vx} m/s commanded: {how}")
+    heading = start_heading()
+    ax.annotate("", xy=(0.6 * math.cos(heading), 0.6 * math.sin(heading)), xytext=(0.0, 0.0),
+                arrowprops={"arrowstyle": "->", "lw": 1.5})  # fmt: skip
+    ax.plot([0.0], [0.0], "ko", ms=4, label="start and finish, heading along the arrow")
     ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(f"figure-8, {policy.task}-{policy.robot} (robot 0)")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), title_fontsize=8,
+              title="the path of robot 0's base (front trunk) at each commanded forward speed")  # fmt: skip
+    ax.set_title(
+        f"figure-8, {policy.task}-{policy.robot}: one lap from the crossing, steered by pure pursuit"
+    )
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=100, bbox_inches="tight")  # the legend below the axes
     plt.close(fig)

@@ -86,7 +86,7 @@ def drop(policy: Policy, cfg: RightingConfig, roll: float, pitch: float, tick=No
     obs = env.get_observations()
     steps = int(round(cfg.seconds / env.dt))
     touched = np.zeros(cfg.trials, dtype=bool)
-    roll_trace, rate_trace, spine = [], [], []
+    roll_trace, tilt_trace, rate_trace, spine = [], [], [], []
     qpos = [np.array(env.sim.qpos[0])]
     names = env.joint_names
     for _ in range(steps):
@@ -98,6 +98,7 @@ def drop(policy: Policy, cfg: RightingConfig, roll: float, pitch: float, tick=No
         touched |= s.body_contact[:, TRUNK].any(1).numpy()
         g = s.gravity_b.numpy()
         roll_trace.append(np.degrees(np.arctan2(-g[:, 1], -g[:, 2])))
+        tilt_trace.append(np.degrees(np.arccos(np.clip(-g[:, 2], -1.0, 1.0))))  # 0 upright, 180 on its back
         rate_trace.append(s.ang_vel_b[:, 0].numpy().copy())
         spine.append([s.joint_pos[0, names.index(j)].item() for j in names if j.endswith("_spine")])
     s = env.state
@@ -107,6 +108,7 @@ def drop(policy: Policy, cfg: RightingConfig, roll: float, pitch: float, tick=No
         "successes": int(ok.sum()),
         "trunk_touched": int(touched.sum()),
         "roll_deg": np.array(roll_trace),
+        "tilt_deg": np.array(tilt_trace),
         "roll_rate": np.array(rate_trace),
         "spine": np.array(spine),
         "dt": env.dt,
@@ -152,14 +154,19 @@ def evaluate(cfg: RightingConfig, progress=None) -> dict:
         np.savez_compressed(
             out / "traces.npz",
             dt=traces[next(iter(CASES))]["dt"],
-            **{f"{n}_{k}": d[k] if k != "roll_deg" and k != "roll_rate" else d[k][:, 0]
-               for n, d in traces.items() for k in ("roll_deg", "roll_rate", "spine")},
+            **{f"{n}_{k}": d[k] if k == "spine" else d[k][:, 0]
+               for n, d in traces.items() for k in ("roll_deg", "tilt_deg", "roll_rate", "spine")},
         )  # fmt: skip
         if cfg.video:
             from scheetah.eval.rollout import video
 
+            text = [
+                [f"{policy.task}-{policy.robot}: dropped from {cfg.height:g} m at roll {CASES[name][0]:g}°, "
+                 f"pitch {CASES[name][1]:g}°", f"t = {i * d['dt']:4.1f} s after release"]
+                for name, d in traces.items() for i in range(len(d["qpos"]))
+            ]  # fmt: skip
             video(policy.robot, np.concatenate([d["qpos"] for d in traces.values()]), out / "righting.mp4",
-                  follow_height=True)  # fmt: skip
+                  captions=text)  # fmt: skip
     return result
 
 
@@ -171,10 +178,16 @@ def _plot(traces: dict, path: Path, policy: Policy) -> None:
 
     fig, axes = plt.subplots(3, len(traces), figsize=(4 * len(traces), 7), sharex=True, squeeze=False)
     for col, (name, d) in enumerate(traces.items()):
-        t = np.arange(1, len(d["roll_deg"]) + 1) * d["dt"]
-        axes[0, col].plot(t, d["roll_deg"][:, 0])
+        t = np.arange(1, len(d["tilt_deg"]) + 1) * d["dt"]
+        # the tilt, not the roll: a roll near 180° wraps to -180° and back, and at pitch 90° the
+        # roll angle is undefined; the tilt is the angle from upright whichever way the robot lies
+        axes[0, col].plot(t, d["tilt_deg"][:, 0])
+        axes[0, col].axhline(25.0, color="k", ls="--", lw=0.8, label="25°: upright for the verdict")
+        axes[0, col].set_ylim(0.0, 180.0)
+        axes[0, col].set_yticks([0, 45, 90, 135, 180])
+        axes[0, col].legend(fontsize=7, loc="upper right")
         axes[0, col].set_title(f"{name}: {d['success'] * 100:.0f} % success")
-        axes[0, col].set_ylabel("roll (deg)")
+        axes[0, col].set_ylabel("tilt from upright (deg)\n0 upright, 180 on its back")
         axes[1, col].plot(t, d["roll_rate"][:, 0])
         axes[1, col].set_ylabel("roll rate (rad/s)")
         if d["spine"].size:

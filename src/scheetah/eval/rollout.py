@@ -253,24 +253,27 @@ def motion(qpos: np.ndarray, dt: float, window_s: float = 0.5) -> tuple[np.ndarr
     return trailing(forward), trailing(turn / dt)
 
 
-def captions(qpos: np.ndarray, dt: float, title: str, command: np.ndarray | None = None,
-             yaw: bool | None = None, window_s: float = 0.5) -> list[list[str]]:  # fmt: skip
+def speed_captions(qpos: np.ndarray, dt: float, title: str, command: np.ndarray | None = None,
+                   yaw: bool | None = None, window_s: float = 0.5) -> list[list[str]]:  # fmt: skip
     """The lines a video writes on each row of ``(T, nq)`` states ``dt`` apart: ``title``, the time,
     the commanded (``command``, ``(T, 3)``, when given) and measured forward speed, and the yaw rate
-    when ``yaw`` (default: when the command turns)."""
+    when ``yaw`` (default: when the command turns). Measured: the base's, mean of the last
+    ``window_s`` (:func:`motion`)."""
     vx, wz = motion(qpos, dt, window_s)
     if yaw is None:
         yaw = command is not None and bool(np.any(command[:, 2] != 0))
-    mean = f"measured {window_s:g} s mean"
     rows = []
     for i in range(len(qpos)):
-        lines = [title, f"t = {(i + 1) * dt:5.2f} s"]
-        cmd = "" if command is None else f"commanded {command[i, 0]:5.2f}, "
-        lines.append(f"forward speed  {cmd}{mean} {vx[i]:5.2f} m/s")
+        lines = [title, f"t = {i * dt:4.1f} s"]
+        cmd = "" if command is None else f"commanded {command[i, 0]:5.2f}   "
+        lines.append(f"forward speed   {cmd}measured {vx[i]:5.2f} m/s")
         if yaw:
-            cmd = "" if command is None else f"commanded {command[i, 2]:5.2f}, "
-            lines.append(f"yaw rate  {cmd}{mean} {wz[i]:5.2f} rad/s")
+            cmd = "" if command is None else f"commanded {command[i, 2]:5.2f}   "
+            lines.append(f"yaw rate   {cmd}measured {wz[i]:5.2f} rad/s")
         rows.append(lines)
+    rows[0].append(f"(measured: the base, mean of the last {window_s:g} s)")
+    for lines in rows[1:]:
+        lines.append(rows[0][-1])
     return rows
 
 
@@ -283,7 +286,8 @@ def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, wid
     heading at the start). The camera keeps that compass bearing while the robot turns (a spin in
     place is seen to spin) unless ``follow_heading``: then it swings with the heading's mean over
     the last second, for straight runs whose heading drifts. ``captions``: lines written on the
-    frame of each row of ``qpos`` (:func:`captions`)."""
+    frame of each row of ``qpos`` (:func:`speed_captions`; by default the robot and its measured forward
+    speed and yaw rate, rows taken as ``1 / (fps * every)`` s apart: real time)."""
     import imageio_ffmpeg
     import mujoco
 
@@ -293,7 +297,8 @@ def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, wid
     model = build.load_model(robot)
     # Software rendering (EGL on the CPU): a 1024 shadow map, no multisampling and no floor
     # reflection take 87 ms a frame against 336 with the model's 4096 / 4 / reflection (at
-    # 480 x 360; 130 ms at 1280 x 720), so the eight videos of `eval all` take a minute or two.
+    # 480 x 360; 130 ms at 1280 x 720): about 30 s for an 11 s video with its encoding, so four
+    # minutes for the eight videos of `eval all` (measured on 2 busy cores).
     model.vis.quality.shadowsize, model.vis.quality.offsamples = 1024, 0
     model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
     model.vis.global_.offheight = max(model.vis.global_.offheight, height)
@@ -303,11 +308,14 @@ def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, wid
     cam.trackbodyid = int(model.jnt_bodyid[0])  # the free joint's body, trunk_front
     cam.azimuth, cam.elevation, cam.distance = azimuth + np.degrees(_yaw(qpos[:1])[0]), elevation, distance
     heading, second = _yaw(qpos), fps * every  # rows of qpos in a second of real time
-    # streamed to ffmpeg frame by frame: 15 s of 720p frames would be 1 GB in memory. CRF 30 keeps
-    # a 15 s clip near 1 MB (the floor's checkerboard is most of what it encodes)
+    if captions is None:
+        captions = speed_captions(qpos, 1.0 / second, f"{robot} robot", yaw=True)
+    # Streamed to ffmpeg frame by frame: 15 s of 720p frames would be 1 GB in memory. CRF 35 keeps
+    # 11 s of gallop at 0.75 MB (CRF 30: 1.15 MB), against 0.58 MB at 480 x 360 and CRF 25: the
+    # passing checkerboard floor is most of what it encodes.
     writer = imageio_ffmpeg.write_frames(
         str(path), (width, height), fps=fps, codec="libx264", macro_block_size=1, quality=None,
-        output_params=["-crf", "30", "-preset", "medium"], ffmpeg_log_level="error",
+        output_params=["-crf", "35"], ffmpeg_log_level="error",
     )  # fmt: skip
     writer.send(None)
     try:
@@ -320,8 +328,7 @@ def video(robot: str, qpos: np.ndarray, path, fps: int = 25, every: int = 2, wid
                 renderer.update_scene(data, camera=cam)
                 renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
                 frame = renderer.render()
-                if captions is not None:
-                    frame = write(frame, captions[i])
+                frame = write(frame, captions[i])
                 writer.send(np.ascontiguousarray(frame))
     finally:
         writer.close()

@@ -274,9 +274,11 @@ def evaluate(cfg: SpeedConfig, progress=None) -> dict:
             result["busiest_motor"] = {"joint": name, **busy}
         _plots(trace, row, names, out, policy)
         if cfg.video and cfg.engine == "mujoco":
-            from scheetah.eval.rollout import video
+            from scheetah.eval.rollout import speed_captions, video
 
-            video(policy.robot, trace.qpos, out / "speed.mp4")
+            title = f"{policy.task}-{policy.robot}: speed sweep, target {row['target']:.1f} m/s"
+            text = speed_captions(trace.qpos, float(trace.t[0]), title, trace.command[:, 0])
+            video(policy.robot, trace.qpos, out / "speed.mp4", captions=text, follow_heading=True)
     else:
         result.update({"pitch_range": None, "gait": "none", "at_target": None})
     (out / "results.json").write_text(json.dumps(result, indent=2))
@@ -313,4 +315,6 @@ def _plots(trace: Trace, row: dict, names: tuple[str, ...], out: Path, policy: P
     plt.close(fig)
     n = row["window_steps"] * (len(trace.contact) // len(trace.t))
     window = trace.contact[-n:, 0]
-    diagram(window[: int(1.0 / trace.physics_dt)], trace.physics_dt, out / "gait.png")
+    title = f"{policy.task}-{policy.robot} at a commanded {row['target']:.1f} m/s: robot 0's feet over 1 s"
+    title += " (grey: all feet in the air)"
+    diagram(window[: int(1.0 / trace.physics_dt)], trace.physics_dt, out / "gait.png", title=title)

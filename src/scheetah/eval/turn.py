@@ -209,9 +209,14 @@ def evaluate(cfg: TurnConfig, progress=None) -> dict:
     (out / "results.json").write_text(json.dumps(result, indent=2))
     _plot(cases, out / "turn.png", policy)
     if cfg.video and cfg.engine == "mujoco" and cases["in_place"]["last"]:
-        from scheetah.eval.rollout import video
+        from scheetah.eval.rollout import speed_captions, video
 
-        video(policy.robot, cases["in_place"]["last"]["qpos"], out / "turn.mp4")
+        last = cases["in_place"]["last"]
+        # "cmd" is turned to the left; the caption gives the command the robot had
+        command = last["cmd"][:, 0] * np.array([1.0, 1.0, -1.0 if cfg.direction == "right" else 1.0])
+        title = f"{policy.task}-{policy.robot}: turn in place, target {last['target']:.1f} rad/s"
+        text = speed_captions(last["qpos"], float(last["t"][0]), title, command, yaw=True)
+        video(policy.robot, last["qpos"], out / "turn.mp4", captions=text)
     return result
 
 
