@@ -112,17 +112,8 @@ def robot_mjcf(variant: str = "spine") -> str:
     ET.SubElement(root, "compiler", {"angle": "radian", "autolimits": "true"})
     # Newton with few iterations is enough for this robot at 5 ms (the solver usually stops after
     # one); implicitfast integrates the actuators' velocity feedback stably.
-    ET.SubElement(
-        root,
-        "option",
-        {
-            "timestep": _fmt([TIMESTEP]),
-            "integrator": "implicitfast",
-            "cone": "pyramidal",
-            "iterations": "4",
-            "ls_iterations": "8",
-        },
-    )
+    options = {"timestep": _fmt([TIMESTEP]), "integrator": "implicitfast", "cone": "pyramidal"}
+    ET.SubElement(root, "option", options | {"iterations": "4", "ls_iterations": "8"})
     asset = ET.SubElement(root, "asset")
     for name, rgba in COLORS.items():
         ET.SubElement(asset, "material", {"name": name, "rgba": _fmt(rgba)})
@@ -131,17 +122,8 @@ def robot_mjcf(variant: str = "spine") -> str:
     # contype 1 / conaffinity 0: robot geoms collide with the floor (conaffinity 1) but never
     # with each other, which keeps the contact set to what touches the ground.
     col = ET.SubElement(top, "default", {"class": "collision"})
-    ET.SubElement(
-        col,
-        "geom",
-        {
-            "contype": "1",
-            "conaffinity": "0",
-            "condim": "3",
-            "friction": f"{spec.FRICTION} 0.005 0.0001",
-            "solref": f"{spec.CONTACT_TIMECONST} 1",
-        },
-    )
+    contact = {"friction": f"{spec.FRICTION} 0.005 0.0001", "solref": f"{spec.CONTACT_TIMECONST} 1"}
+    ET.SubElement(col, "geom", {"contype": "1", "conaffinity": "0", "condim": "3"} | contact)
     vis = ET.SubElement(top, "default", {"class": "visual"})
     ET.SubElement(vis, "geom", {"contype": "0", "conaffinity": "0", "group": "2", "mass": "0"})
     ET.SubElement(top, "site", {"group": "4", "rgba": "0.9 0.1 0.1 0.3"})
@@ -150,6 +132,14 @@ def robot_mjcf(variant: str = "spine") -> str:
     _mjcf_body(world, tree, variant, root=True)
 
     joints = [j.name for b in iter_bodies(tree) if (j := _joints(b, variant)) is not None]
+    _mjcf_actuators(root, tree, variant)
+    _mjcf_sensors(root, variant)
+    _mjcf_home(root, variant, joints)
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _mjcf_actuators(root: ET.Element, tree, variant: str) -> None:
     actuators = ET.SubElement(root, "actuator")
     by_name = {j.name: j for b in iter_bodies(tree) if (j := _joints(b, variant)) is not None}
     for name in spec.joint_names(variant):
@@ -172,6 +162,8 @@ def robot_mjcf(variant: str = "spine") -> str:
             },
         )
 
+
+def _mjcf_sensors(root: ET.Element, variant: str) -> None:
     sensors = ET.SubElement(root, "sensor")
     for kind, name in (
         ("framequat", "imu_quat"),
@@ -204,6 +196,8 @@ def robot_mjcf(variant: str = "spine") -> str:
     for name in spec.joint_names(variant):
         ET.SubElement(sensors, "jointvel", {"name": f"{name}_vel", "joint": name})
 
+
+def _mjcf_home(root: ET.Element, variant: str, joints: list[str]) -> None:
     keyframe = ET.SubElement(root, "keyframe")
     ET.SubElement(
         keyframe,
@@ -214,8 +208,6 @@ def robot_mjcf(variant: str = "spine") -> str:
             "ctrl": _fmt([spec.default_angle(j) for j in spec.joint_names(variant)]),
         },
     )
-    ET.indent(root)
-    return ET.tostring(root, encoding="unicode") + "\n"
 
 
 def _scene_elements(root: ET.Element) -> None:

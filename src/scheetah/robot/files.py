@@ -68,11 +68,7 @@ def model_readme(variant: str) -> str:
         "| joint | axis | range (rad) | default angle (rad) |",
         "| --- | --- | --- | --- |",
     ]
-    for j in names:
-        lo, hi = joints[j].range
-        lines.append(
-            f"| `{j}` | {joints[j].axis} | {_num(lo)} … {_num(hi)} | {_num(spec.default_angle(j))} |"
-        )
+    lines += _joint_rows(names, joints)
     lines += [
         "",
         "## Actuators",
@@ -86,13 +82,32 @@ def model_readme(variant: str) -> str:
         "| armature (kg·m²) |",
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
+    lines += _actuator_rows(names, joints)
+    lines += _files_and_license(name)
+    return "\n".join(lines)
+
+
+def _joint_rows(names, joints) -> list[str]:
+    rows = []
+    for j in names:
+        lo, hi = joints[j].range
+        rows.append(f"| `{j}` | {joints[j].axis} | {_num(lo)} … {_num(hi)} | {_num(spec.default_angle(j))} |")
+    return rows
+
+
+def _actuator_rows(names, joints) -> list[str]:
+    rows = []
     for j in names:
         m = joints[j].motor
-        lines.append(
+        rows.append(
             f"| `{j}` | `{j}` | {_num(m.stall_torque)} | {_num(m.no_load_speed)} | {_num(m.kp)} "
             f"| {_num(m.kd)} | {_num(m.armature)} |"
         )
-    lines += [
+    return rows
+
+
+def _files_and_license(name: str) -> list[str]:
+    return [
         "",
         "## Files",
         "",
@@ -113,7 +128,6 @@ def model_readme(variant: str) -> str:
         "Apache-2.0, as the rest of this repository.",
         "",
     ]
-    return "\n".join(lines)
 
 
 def model_files() -> dict[str, str]:

@@ -1,0 +1,30 @@
+"""The code stays in pieces a reader can hold: no module under src/ over 400 lines, no function
+over 80 (the one exception below is the MuJoCo Warp peer measurement, to be split with the GPU
+backend that replaces it)."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+LONG_FUNCTIONS_ALLOWED = {("scheetah/peers.py", "measure_mujoco_warp")}
+
+
+def test_no_module_is_over_400_lines():
+    long = {
+        str(p.relative_to(SRC)): n for p in SRC.rglob("*.py") if (n := len(p.read_text().splitlines())) > 400
+    }
+    assert long == {}
+
+
+def test_no_function_is_over_80_lines():
+    long = set()
+    for path in SRC.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if (
+                isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)
+                and node.end_lineno - node.lineno >= 80
+            ):
+                long.add((str(path.relative_to(SRC)), node.name))
+    assert long == LONG_FUNCTIONS_ALLOWED
