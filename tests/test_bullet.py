@@ -11,7 +11,6 @@ import pytest
 pytest.importorskip("pybullet")
 
 from scheetah.policy import Policy  # noqa: E402
-from tests.test_eval import exported, zero_policy  # noqa: E402, F401  (the fixtures)
 
 
 def test_bullet_motor_follows_the_torque_speed_line(zero_policy):  # noqa: F811

@@ -9,7 +9,6 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,41 +17,7 @@ import torch
 from scheetah.tasks import TASKS, make_task
 from scheetah.train import overrides
 from scheetah.train.run import config_from_dict, config_to_dict, newest_checkpoint
-
-TINY = [
-    "--num-envs",
-    "16",
-    "--set",
-    "ppo.hidden_dims=16,16",
-    "--set",
-    "ppo.num_steps_per_env=8",
-    "--no-progress",
-]
-
-
-def scheetah(*args: str, cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "scheetah.cli", *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
-
-
-def run_dir_of(proc_out: str) -> Path:
-    line = next(x for x in proc_out.splitlines() if x.startswith("run: "))
-    return Path(line[5:])
-
-
-@pytest.fixture(scope="module")
-def finished_run(tmp_path_factory) -> Path:
-    tmp = tmp_path_factory.mktemp("train")
-    proc = scheetah(
-        "train", "gallop", *TINY, "--iterations", "3", "--save-interval", "1", "--log-dir", "runs", cwd=tmp
-    )
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    return tmp / run_dir_of(proc.stdout)
+from tests.helpers import TINY, run_dir_of, scheetah
 
 
 def test_run_directory_holds_everything(finished_run):
@@ -301,126 +266,3 @@ def test_a_run_directory_is_exported_again_when_it_has_a_newer_checkpoint(finish
     assert Policy(run).desc["checkpoint"] == "model_2.pt"
     shutil.copy(run / "model_2.pt", run / "model_7.pt")  # training went on
     assert Policy(run).desc["checkpoint"] == "model_7.pt"
-
-
-def test_warm_start_copies_the_networks_not_the_optimizer(finished_run, tmp_path):
-    """--init-from starts a new task's run from another run's networks: its first checkpoint's
-    normaliser count is the source's plus this run's samples, and the iteration count starts at 0."""
-    proc = scheetah("train", "turn", *TINY, "--iterations", "1", "--init-from", str(finished_run),
-                    "--log-dir", "runs", cwd=tmp_path)  # fmt: skip
-    assert proc.returncode == 0, proc.stderr[-1500:]
-    run = tmp_path / run_dir_of(proc.stdout)
-    assert json.loads((run / "config.json").read_text())["init_from"] == str(newest_checkpoint(finished_run))
-    assert sorted(p.name for p in run.glob("model_*.pt")) == ["model_0.pt"]
-    src = torch.load(newest_checkpoint(finished_run), weights_only=True)["actor_state_dict"]
-    new = torch.load(run / "model_0.pt", weights_only=True)["actor_state_dict"]
-    key = next(k for k in src if k.endswith("count"))
-    assert int(new[key]) == int(src[key]) + 16 * 8  # 3 source iterations + 1 here, 16 envs x 8 steps
-    # the other robot's checkpoint is refused in one line
-    bad = scheetah("train", "turn", "--robot", "rigid", *TINY, "--iterations", "1", "--init-from",
-                   str(finished_run), "--log-dir", "runs2", cwd=tmp_path)  # fmt: skip
-    assert bad.returncode == 2 and "spine" in bad.stderr.strip().splitlines()[-1]
-    assert not (tmp_path / "runs2").exists()  # refused before anything was written
-
-
-def test_init_optimizer_carries_adams_state_and_learning_rate(finished_run, tmp_path):
-    """With init_optimizer=true the new run's optimizer is the source's (its adaptive learning rate
-    and Adam step count go on from there); without it Adam starts fresh at ppo.learning_rate."""
-    src = torch.load(newest_checkpoint(finished_run), weights_only=True)
-    src_steps = next(iter(src["optimizer_state_dict"]["state"].values()))["step"]
-    runs = {}
-    for name, extra in (("carried", ["--set", "init_optimizer=true"]), ("fresh", [])):
-        proc = scheetah("train", "turn", *TINY, "--iterations", "1", "--init-from", str(finished_run),
-                        "--log-dir", name, *extra, cwd=tmp_path)  # fmt: skip
-        assert proc.returncode == 0, proc.stderr[-1500:]
-        run = tmp_path / run_dir_of(proc.stdout)
-        runs[name] = torch.load(run / "model_0.pt", weights_only=True)["optimizer_state_dict"]
-    step = {k: next(iter(v["state"].values()))["step"] for k, v in runs.items()}
-    updates = step["fresh"]  # one iteration's optimizer steps
-    assert updates > 0 and step["carried"] == src_steps + updates
-    bad = scheetah("train", "turn", *TINY, "--iterations", "1", "--set", "init_optimizer=true",
-                   "--log-dir", "runs3", cwd=tmp_path)  # fmt: skip
-    assert bad.returncode == 2 and "--init-from" in bad.stderr.strip().splitlines()[-1]
-
-
-def test_milestones_count_steps_and_training_hours_to_each_curriculum_level(tmp_path):
-    from torch.utils.tensorboard import SummaryWriter
-
-    from scheetah.train.curves import milestone_lines, milestones
-
-    cfg = config_to_dict(make_task("gallop", "spine"))
-    cfg["env"]["num_envs"], cfg["ppo"]["num_steps_per_env"] = 100, 10  # 1000 policy steps per iteration
-    (tmp_path / "config.json").write_text(json.dumps(cfg))
-    writer = SummaryWriter(str(tmp_path))
-    for it in range(10):  # 0.8 m/s until iteration 3, 2.4 from 4, 4.0 from 7; never 6
-        writer.add_scalar("Curriculum/max_lin_vel_x", 0.8 if it < 4 else 2.4 if it < 7 else 4.0, it)
-        writer.add_scalar("Curriculum/max_ang_vel_z", 0.5, it)  # the gallop's full yaw range: no milestone
-        writer.add_scalar("Perf/collection_time", 300.0, it)
-        writer.add_scalar("Perf/learning_time", 60.0, it)
-    writer.close()
-    rows = milestones(tmp_path)
-    assert [(r["level"], r["iteration"]) for r in rows] == [(2.0, 4), (4.0, 7), (6.0, None)]
-    assert rows[0]["policy_steps"] == 5000 and rows[1]["policy_steps"] == 8000
-    assert rows[0]["hours"] == pytest.approx(5 * 360 / 3600) and rows[1]["hours"] == pytest.approx(0.8)
-    lines = milestone_lines(rows)
-    assert lines[1] == "max_lin_vel_x >= 4 m/s: iteration 7, 0.0 M policy steps, 0.80 h"
-    assert lines[2] == "max_lin_vel_x >= 6 m/s: not reached"
-
-
-def test_init_from_rigid_carries_the_rigid_policy_over_to_the_spine(finished_run, tmp_path):
-    """A spine run started from a rigid checkpoint acts as the rigid policy on the legs whatever its
-    spine joints read, and holds its spine straight (zero spine actions) with its own noise."""
-    from scheetah.envs.locomotion import LocomotionEnv
-    from scheetah.train.run import Runner, load_run_config, warm_start
-    from scheetah.train.transplant import index_map
-
-    proc = scheetah("train", "gallop", "--robot", "rigid", *TINY, "--iterations", "1", "--log-dir", "runs",
-                    cwd=tmp_path)  # fmt: skip
-    assert proc.returncode == 0, proc.stderr[-1500:]
-    rigid_run = tmp_path / run_dir_of(proc.stdout)
-    cfg_r = load_run_config(rigid_run)
-    cfg_r.env.num_envs = 2
-    rigid = Runner(LocomotionEnv(cfg_r.env), cfg_r, log_dir=None)
-    rigid.restore(newest_checkpoint(rigid_run))
-    cfg_s = make_task("gallop", "spine")
-    overrides.apply(cfg_s, "ppo.hidden_dims=16,16")  # the tiny run's network
-    cfg_s.env.num_envs, cfg_s.init_from_rigid, cfg_s.init_spine_std = 2, True, 0.3
-    spine = Runner(LocomotionEnv(cfg_s.env), cfg_s, log_dir=None)
-    warm_start(spine, rigid_run, cfg_s)
-
-    mapping, rigid_size = index_map("policy")
-    assert len(mapping) == 57 and rigid_size == 48 and mapping.count(-1) == 9  # 3 spine joints x 3 terms
-    keep = [i for i, j in enumerate(mapping) if j >= 0]
-    obs = torch.randn(5, 57, generator=torch.Generator().manual_seed(0))
-    act_r = rigid.alg.get_policy().as_onnx(verbose=False).eval()(obs[:, keep])
-    act_s = spine.alg.get_policy().as_onnx(verbose=False).eval()(obs)
-    assert torch.allclose(act_s[:, :12], act_r, atol=1e-5) and torch.all(act_s[:, 12:] == 0)
-    other = obs.clone()
-    other[:, [i for i, j in enumerate(mapping) if j < 0]] = 5.0  # whatever the spine reads
-    assert torch.allclose(spine.alg.get_policy().as_onnx(verbose=False).eval()(other), act_s, atol=1e-6)
-    std = spine.alg.get_policy().state_dict()["distribution.std_param"]
-    src = torch.load(newest_checkpoint(rigid_run), weights_only=True)["actor_state_dict"]
-    assert torch.allclose(std[:12], src["distribution.std_param"]) and torch.all(std[12:] == 0.3)
-
-    # only a spine run takes it, in one line and before anything is written
-    bad = scheetah("train", "gallop", "--robot", "rigid", *TINY, "--iterations", "1", "--init-from-rigid",
-                   str(rigid_run), "--log-dir", "runs2", cwd=tmp_path)  # fmt: skip
-    assert bad.returncode == 2 and "--robot spine" in bad.stderr.strip().splitlines()[-1]
-    assert not (tmp_path / "runs2").exists()
-    # and only from a rigid checkpoint (finished_run is a spine run)
-    bad = scheetah("train", "gallop", *TINY, "--iterations", "1", "--init-from-rigid", str(finished_run),
-                   "--log-dir", "runs2", cwd=tmp_path)  # fmt: skip
-    last = bad.stderr.strip().splitlines()[-1]
-    assert bad.returncode == 2 and "--init-from-rigid" in last and "spine, not rigid" in last
-    assert not (tmp_path / "runs2").exists()
-
-
-def test_curves_compares_runs_by_policy_steps(finished_run, tmp_path):
-    from scheetah.cli import main
-    from scheetah.train.curves import curriculum_by_steps
-
-    lin = curriculum_by_steps(finished_run)["max_lin_vel_x"]
-    assert [s for s, _ in lin] == [16 * 8, 2 * 16 * 8, 3 * 16 * 8]  # (iteration + 1) x robots x steps
-    out = tmp_path / "cmp.png"
-    assert main(["curves", str(finished_run), str(finished_run), "--out", str(out)]) == 0
-    assert out.stat().st_size > 10_000

@@ -1,0 +1,32 @@
+"""What several test modules share: tiny training settings and running the CLI in a subprocess."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+TINY = [
+    "--num-envs",
+    "16",
+    "--set",
+    "ppo.hidden_dims=16,16",
+    "--set",
+    "ppo.num_steps_per_env=8",
+    "--no-progress",
+]
+
+
+def scheetah(*args: str, cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "scheetah.cli", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def run_dir_of(proc_out: str) -> Path:
+    line = next(x for x in proc_out.splitlines() if x.startswith("run: "))
+    return Path(line[5:])

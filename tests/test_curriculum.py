@@ -1,0 +1,131 @@
+"""The velocity curriculum: which segments are scored, when a range grows, what a cut episode counts."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from scheetah.envs.config import DomainRandConfig, EnvConfig
+from scheetah.envs.locomotion import LocomotionEnv
+
+
+def quiet(**kw) -> EnvConfig:
+    """No randomisation, no observation noise, no joint noise: deterministic physics."""
+    base = dict(
+        num_envs=4, threads=1, randomization=DomainRandConfig.off(), observation_noise=False, joint_noise=0.0
+    )
+    base.update(kw)
+    return EnvConfig(**base)
+
+
+@pytest.mark.parametrize("fresh", [True, False])
+def test_curriculum_scores_only_episodes_run_under_the_current_range(fresh):
+    from scheetah.mdp import rewards as R
+    from scheetah.mdp.commands import CommandConfig
+
+    commands = CommandConfig(lin_vel_x=(0.0, 1.0), curriculum=True, curriculum_fresh_scores=fresh)
+    always = {  # std 100: the tracking reward is 1 whatever the robot does, so every score is 1.0
+        "track_lin_vel_xy_exp": R.RewardTerm(R.track_lin_vel_xy_exp, 1.0, {"std": 100.0}),
+        "track_ang_vel_z_exp": R.RewardTerm(R.track_ang_vel_z_exp, 1.0, {"std": 100.0}),
+    }
+    env = LocomotionEnv(quiet(episode_length_s=0.1, commands=commands, rewards=always))  # 5 steps
+    env.episode_length_buf[2:] = -3  # robots 2 and 3 end 3 steps later, still under the first range
+
+    logged = {}
+
+    def run(steps: int) -> float:
+        for _ in range(steps):
+            env.step(torch.zeros(4, 15))
+        logged.clear()
+        logged.update(env.update_curriculum())
+        return logged["Curriculum/lin_fraction"]
+
+    assert run(5) == pytest.approx(0.2)  # robots 0, 1 ended full episodes at 10 %: grow
+    assert logged["Curriculum/lin_score"] == pytest.approx(1.0)  # 5 steps of reward 1 over 5 steps
+    # robots 2, 3 end now, but their episodes began under the 10 % range
+    assert run(3) == pytest.approx(0.2 if fresh else 0.3)
+    assert ("Curriculum/lin_score" in logged) is not fresh  # fresh: nothing scored, nothing logged
+    # robots 0, 1 restarted before the range grew (targets drawn at 10 %): not scored; robots 2, 3
+    # restarted after it, under 20 %: scored
+    assert run(5) == pytest.approx(0.3 if fresh else 0.4)
+
+
+def test_segment_scores_wait_one_command_segment_not_one_episode():
+    """Under ``segment`` a growth step is scored once targets drawn after it have run their
+    resample_s; under ``episode`` only once episodes begun after it end. Robots reset together, so
+    the targets drawn in the step of a growth (just before it) are stale and one more segment or
+    episode passes: growths every 2 segments (10 steps) against every 2 episodes (20 steps). Every
+    target lasts its 5 steps, the ones drawn at a reset inside a step too (they once lost one)."""
+    from scheetah.mdp import rewards as R
+    from scheetah.mdp.commands import CommandConfig
+
+    always = {  # std 100: the tracking reward is 1 whatever the robot does, so every score is 1.0
+        "track_lin_vel_xy_exp": R.RewardTerm(R.track_lin_vel_xy_exp, 1.0, {"std": 100.0}),
+    }
+
+    def growths(score: str) -> list[int]:
+        commands = CommandConfig(
+            lin_vel_x=(0.0, 1.0), curriculum=True, resample_s=0.1, curriculum_score=score
+        )
+        env = LocomotionEnv(quiet(episode_length_s=0.2, commands=commands, rewards=always))  # 10 steps
+        out, fraction = [], 0.1
+        for step in range(1, 31):  # one env step per "iteration"
+            env.step(torch.zeros(4, 15))
+            now = env.update_curriculum()["Curriculum/lin_fraction"]
+            if now > fraction + 1e-6:
+                out.append(step)
+            fraction = now
+        return out
+
+    assert growths("segment") == [5, 15, 25]
+    assert growths("episode") == [10, 30]
+
+
+def test_a_segment_cut_by_the_episode_end_is_scored_over_what_was_left():
+    from scheetah.mdp import rewards as R
+    from scheetah.mdp.commands import CommandConfig
+
+    always = {"track_lin_vel_xy_exp": R.RewardTerm(R.track_lin_vel_xy_exp, 1.0, {"std": 100.0})}
+    commands = CommandConfig(
+        lin_vel_x=(0.0, 1.0), curriculum=True, resample_s=0.1, curriculum_score="segment",
+        curriculum_fresh_scores=False,  # the second segment began before the range grew
+    )  # fmt: skip
+    env = LocomotionEnv(quiet(episode_length_s=0.18, commands=commands, rewards=always))  # 9 steps: 5 + 4
+    for _ in range(5):
+        env.step(torch.zeros(4, 15))
+    assert env.update_curriculum()["Curriculum/lin_score"] == pytest.approx(1.0, abs=1e-4)
+    for _ in range(4):
+        env.step(torch.zeros(4, 15))
+    # 4 steps of reward 1 over the 0.08 s the episode left it: full marks, not 0.8 of 0.1 s
+    assert env.update_curriculum()["Curriculum/lin_score"] == pytest.approx(1.0, abs=1e-4)
+
+
+def test_an_unknown_curriculum_score_is_refused():
+    from scheetah.mdp.commands import CommandConfig
+
+    with pytest.raises(ValueError, match="curriculum_score"):
+        LocomotionEnv(quiet(commands=CommandConfig(curriculum_score="stride")))
+
+
+def test_random_episode_start_spreads_the_ends_and_leaves_the_cut_episodes_unscored():
+    """rsl-rl's init_at_random_ep_len: episodes end spread over time. The cut first episodes are
+    not scored (a robot that ran a few steps of standing tracks perfectly and would grow the range
+    at once); the episodes begun after them are, as they end."""
+    from scheetah.mdp import rewards as R
+    from scheetah.mdp.commands import CommandConfig
+
+    always = {"track_lin_vel_xy_exp": R.RewardTerm(R.track_lin_vel_xy_exp, 1.0, {"std": 100.0})}
+    commands = CommandConfig(lin_vel_x=(0.0, 1.0), curriculum=True)
+    env = LocomotionEnv(quiet(num_envs=64, episode_length_s=0.2, commands=commands, rewards=always))
+    env.randomize_episode_lengths()  # 10-step episodes: each robot at step 0..9 of its first one
+    lengths = env.episode_length_buf.clone()
+    assert 0 <= int(lengths.min()) and int(lengths.max()) <= 9 and len(set(lengths.tolist())) >= 8
+    ends, fractions = [], []
+    for _ in range(12):
+        before = env.episode_length_buf.clone()
+        env.step(torch.zeros(64, 15))
+        ends.append(int((before == 9).sum()))  # the robots whose last step this was
+        fractions.append(round(env.update_curriculum()["Curriculum/lin_fraction"], 3))
+    assert ends[:10] == [int((lengths == 9 - k).sum()) for k in range(10)]  # spread, one group a step
+    assert fractions[:10] == [0.1] * 10  # the cut episodes: not scored
+    assert fractions[10] == 0.2  # the first whole episodes (begun at step 1) end at step 11: grow
