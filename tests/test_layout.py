@@ -1,5 +1,5 @@
-"""The code stays in pieces a reader can hold: no module under src/ over 400 lines, no function
-over 80 (the one exception below is the MuJoCo Warp peer measurement, to be split with the GPU
+"""The code stays in pieces a reader can hold: no module under src/ or tests/ over 400 lines, no
+function under src/ over 80 (the one exception below is the MuJoCo Warp peer measurement, to be split with the GPU
 backend that replaces it)."""
 
 from __future__ import annotations
@@ -7,7 +7,8 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-SRC = Path(__file__).resolve().parents[1] / "src"
+ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "src"
 LONG_FUNCTIONS_ALLOWED = {("scheetah/peers.py", "measure_mujoco_warp")}
 
 
