@@ -1,6 +1,6 @@
 """The code stays in pieces a reader can hold: no module under src/ or tests/ over 400 lines, no
-function under src/ over 80 (the one exception below is the MuJoCo Warp peer measurement, to be split with the GPU
-backend that replaces it)."""
+function under src/ over 80 (the one exception below is the MuJoCo Warp peer measurement, to be
+split with the GPU backend that replaces it)."""
 
 from __future__ import annotations
 
@@ -13,9 +13,8 @@ LONG_FUNCTIONS_ALLOWED = {("scheetah/peers.py", "measure_mujoco_warp")}
 
 
 def test_no_module_is_over_400_lines():
-    long = {
-        str(p.relative_to(SRC)): n for p in SRC.rglob("*.py") if (n := len(p.read_text().splitlines())) > 400
-    }
+    files = [*SRC.rglob("*.py"), *(ROOT / "tests").glob("*.py")]
+    long = {str(p.relative_to(ROOT)): n for p in files if (n := len(p.read_text().splitlines())) > 400}
     assert long == {}
 
 
