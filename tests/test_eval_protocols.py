@@ -76,6 +76,10 @@ def test_eval_draws_a_progress_bar_in_simulated_seconds(zero_policy, tmp_path):
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr[-1500:]
     assert "track spine: 100%" in proc.stderr and "1/1 s simulated" in proc.stderr
+    # stdout: one short line per result, then where all of it is
+    lines = proc.stdout.strip().splitlines()
+    assert lines[-1] == f"results: {tmp_path / 'results.json'}" and all(len(x) <= 200 for x in lines)
+    assert any(x.startswith("falls: ") for x in lines), lines
 
 
 def test_play_keys_step_the_command():

@@ -32,7 +32,7 @@ def test_report_judges_each_target_of_the_spine_policies():
     }
     status = {name: (here, st) for name, here, _, _, st in targets(results)}
     assert status["top speed, spine (m/s)"] == ("6.20, rotary gallop (G2)", "reached")  # 6.2 < 6.9
-    assert status["top speed gain, spine over rigid"] == ("+24%", "reached")  # 6.2 / 5.0 = 1.24
+    assert status["top speed gain, spine over rigid"] == ("+24.0 %", "reached")  # 6.2 / 5.0 = 1.24
     assert status["in-place turn, spine (rad/s)"] == ("5.00", "not reached")
     assert status["turn at 1 m/s, spine (rad/s)"] == ("8.00", "aim reached")
     assert status["figure-8 at 2.0 m/s, spine"] == ("no lap", "not reached")

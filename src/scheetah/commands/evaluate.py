@@ -12,6 +12,16 @@ from scheetah.errors import UserError
 from scheetah.eval.registry import EXPERIMENTS
 
 
+def _short(value) -> str:
+    """One line of a result: numbers rounded, a nested table as compact JSON (results.json has all)."""
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, dict | list):
+        text = json.dumps(value, separators=(", ", ": "), default=str)
+        return text if len(text) <= 160 else text[:157] + "..."
+    return str(value)
+
+
 def cmd_eval(args: argparse.Namespace) -> int:
     from scheetah.eval import out_folder
     from scheetah.policy import PolicyError
@@ -29,7 +39,8 @@ def cmd_eval(args: argparse.Namespace) -> int:
         result = module.evaluate(cfg, progress=Bar(log=lambda msg: print(msg, file=sys.stderr, flush=True)))
     except PolicyError as exc:
         raise UserError(str(exc)) from None
-    print(json.dumps(result if keys is None else {k: result.get(k) for k in keys}, indent=2))
+    for key in keys if keys is not None else [k for k in result if k != "config"]:
+        print(f"{key}: {_short(result.get(key))}")
     print(f"results: {Path(cfg.out) / 'results.json'}")
     return 0
 

@@ -120,13 +120,14 @@ def speed_section(r: dict, out: Path) -> list[str]:
 def _turn_notes(r: dict) -> list[str]:
     """Below the turning table: each robot's sideways push and centre of mass, and the forward rule."""
     lines = []
-    moving = TURN["spine"]["moving"]["mujoco"]  # at 1 m/s: v ω = ω m/s²
     for robot in ROBOTS:
+        moving = TURN[robot]["moving"]["mujoco"]  # at 1 m/s: v ω = ω m/s²
         push = _sideways(r.get(f"turn-{robot}"))
         if push:
             lines.append(
                 f"- {robot} at 1 m/s, the fastest held turn: forward {push[0]:.2f} m/s, centripetal "
-                f"acceleration {push[1]:.2f} m/s² (the paper's {moving} rad/s at 1 m/s needs {moving})."
+                f"acceleration {push[1]:.2f} m/s² (the paper's {robot} turn, {moving} rad/s at 1 m/s, "
+                f"needs {moving} m/s²)."
             )
         com = _com_line(robot, r.get(f"turn-{robot}"))
         if com:

@@ -42,7 +42,7 @@ def _speed_targets(rows: _Rows, sp: dict | None, sr: dict | None) -> None:
     # the lower of the paper's two gains must be reached, the higher is the aim
     must, aim = TOP_SPEED_GAIN["isaac"], TOP_SPEED_GAIN["mujoco"]
     gain = sp["top_speed"] / sr["top_speed"] - 1.0 if sp and sr and sr["top_speed"] > 0 else None
-    here = None if gain is None else f"{gain:+.0%}"
+    here = None if gain is None else f"{100 * gain:+.1f} %"
     ok = gain is not None
     rows.add("top speed gain, spine over rigid", here, f"≥ +{100 * must:.0f} %", f"≥ +{100 * aim:.0f} %",
              ok and gain >= must, ok and gain >= aim)  # fmt: skip
