@@ -132,8 +132,9 @@ def run_all(cfg: AllConfig, progress=print, bar: bool = False) -> Path:
 
 
 def compare_righting(out: Path) -> Path | None:
-    """``righting-compare.png``: roll angle and roll rate of robot 0 in each drop, spine against rigid
-    (the paper's Fig. 7), from the ``traces.npz`` that ``eval righting`` writes."""
+    """``righting-compare.png``: tilt from upright (0 upright, 180 on its back) and roll rate of
+    robot 0 in each drop, spine against rigid (the paper's Fig. 7), from the ``traces.npz`` that
+    ``eval righting`` writes."""
     import numpy as np
 
     from scheetah.eval.righting import CASES
@@ -150,11 +151,14 @@ def compare_righting(out: Path) -> Path | None:
     fig, axes = plt.subplots(2, len(CASES), figsize=(4 * len(CASES), 5), sharex=True, squeeze=False)
     for col, case in enumerate(CASES):
         for robot, d in found.items():
-            t = np.arange(1, len(d[f"{case}_roll_deg"]) + 1) * float(d["dt"])
-            axes[0, col].plot(t, d[f"{case}_roll_deg"], label=robot)
+            # the tilt from upright where the traces have it: a roll angle wraps at ±180°
+            angle = d[f"{case}_tilt_deg"] if f"{case}_tilt_deg" in d else d[f"{case}_roll_deg"]
+            t = np.arange(1, len(angle) + 1) * float(d["dt"])
+            axes[0, col].plot(t, angle, label=robot)
             axes[1, col].plot(t, d[f"{case}_roll_rate"], label=robot)
         axes[0, col].set_title(case)
-        axes[0, col].set_ylabel("roll (deg)")
+        tilt = f"{case}_tilt_deg" in next(iter(found.values()))
+        axes[0, col].set_ylabel("tilt from upright (deg)" if tilt else "roll (deg)")
         axes[1, col].set_ylabel("roll rate (rad/s)")
         axes[1, col].set_xlabel("time after release (s)")
         axes[0, col].legend(fontsize=8)
