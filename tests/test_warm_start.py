@@ -134,3 +134,21 @@ def test_curves_compares_runs_by_policy_steps(finished_run, tmp_path):
     out = tmp_path / "cmp.png"
     assert main(["curves", str(finished_run), str(finished_run), "--out", str(out)]) == 0
     assert out.stat().st_size > 10_000
+
+
+def test_the_noise_cap_holds_the_std_under_it_and_leaves_it_free_to_fall(tmp_path):
+    """``ppo.max_noise_std``: the std parameter starts at the cap (not at init_noise_std 1.0, where a
+    clamp alone would leave it with no gradient for the whole run) and stays at or under it."""
+    from scheetah.envs.locomotion import LocomotionEnv
+    from scheetah.tasks import make_task
+    from scheetah.train.run import Runner
+
+    cfg = make_task("gallop", "rigid")
+    cfg.env.num_envs, cfg.env.threads = 8, 1
+    cfg.ppo.hidden_dims, cfg.ppo.num_steps_per_env, cfg.ppo.max_noise_std = (16,), 8, 0.3
+    runner = Runner(LocomotionEnv(cfg.env), cfg, log_dir=None)
+    std = runner.alg.actor.distribution.std_param
+    assert torch.allclose(std, torch.full_like(std, 0.3))
+    runner.learn(3)
+    assert (std <= 0.3 + 1e-7).all() and std.requires_grad
+    assert (std < 0.3 - 1e-4).any()  # the gradient reaches it: some joint's noise came down

@@ -24,7 +24,6 @@ from rsl_rl.runners import OnPolicyRunner
 
 from scheetah import checkpoint
 from scheetah.envs.locomotion import LocomotionEnv
-from scheetah.robot import spec
 from scheetah.tasks import TaskConfig
 from scheetah.train.config_io import (  # noqa: F401 - the run's config API, also importable from here
     TrainError,
@@ -38,7 +37,8 @@ from scheetah.train.export import (  # noqa: F401 - also importable from here
     policy_description,
     solver_options,
 )
-from scheetah.train.ppo import PPOConfig, train_cfg
+from scheetah.train.noise import cap_noise, floor_noise
+from scheetah.train.ppo import train_cfg
 
 
 class _Stop(Exception):
@@ -69,29 +69,6 @@ def _configure_cpu_distributed(runner: OnPolicyRunner) -> None:
         )
 
 
-def floor_noise(runner: OnPolicyRunner, cfg: PPOConfig) -> None:
-    """Per-action noise floors: ``min_noise_std`` for every action, ``min_spine_noise_std`` for the
-    spine joints and ``floor_joints_std`` for ``floor_joints`` (the highest floor that applies).
-    rsl-rl's ``std_range`` is one scalar pair; its clamp takes tensors as well, so both ends become
-    per-action tensors."""
-    names = runner.env.joint_names  # type: ignore[attr-defined]
-    dist = runner.alg.actor.distribution
-    if getattr(dist, "std_type", None) != "scalar":
-        raise TrainError("per-joint noise floors need rsl-rl's scalar std parameter")
-    low = torch.full((len(names),), max(cfg.min_noise_std, 1e-6), device=dist.std_param.device)
-    if cfg.min_spine_noise_std > 0:
-        spine = [i for i, n in enumerate(names) if spec.joint_kind(n) == "spine"]
-        if not spine:
-            raise TrainError("ppo.min_spine_noise_std: the rigid robot has no spine joints")
-        low[spine] = low[spine].clamp(min=cfg.min_spine_noise_std)
-    if cfg.floor_joints_std > 0:
-        chosen = [i for i, n in enumerate(names) if n.endswith(tuple(cfg.floor_joints))]
-        if not chosen:
-            raise TrainError(f"ppo.floor_joints {','.join(cfg.floor_joints)}: no joint of this robot")
-        low[chosen] = low[chosen].clamp(min=cfg.floor_joints_std)
-    dist.std_range = [low, torch.full_like(low, float(dist.std_range[1]))]
-
-
 class Runner(OnPolicyRunner):
     """OnPolicyRunner with atomic checkpoints that carry the whole training state."""
 
@@ -103,6 +80,8 @@ class Runner(OnPolicyRunner):
         super().__init__(env, train_cfg(cfg.ppo), log_dir=log_dir, device=device)
         if cfg.ppo.min_spine_noise_std > 0 or cfg.ppo.floor_joints_std > 0:
             floor_noise(self, cfg.ppo)
+        if cfg.ppo.max_noise_std > 0:
+            cap_noise(self, cfg.ppo.max_noise_std)
 
     def _configure_multi_gpu(self) -> None:
         if self.device == "cpu":

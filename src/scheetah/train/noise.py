@@ -1,0 +1,54 @@
+"""The exploration noise's bounds, per action: floors (``ppo.min_noise_std``, the spine's and named
+joints') and a cap (``ppo.max_noise_std``), on rsl-rl's scalar std parameter."""
+
+from __future__ import annotations
+
+import torch
+from rsl_rl.runners import OnPolicyRunner
+
+from scheetah.robot import spec
+from scheetah.train.config_io import TrainError
+from scheetah.train.ppo import PPOConfig
+
+
+def floor_noise(runner: OnPolicyRunner, cfg: PPOConfig) -> None:
+    """Per-action noise floors: ``min_noise_std`` for every action, ``min_spine_noise_std`` for the
+    spine joints and ``floor_joints_std`` for ``floor_joints`` (the highest floor that applies).
+    rsl-rl's ``std_range`` is one scalar pair; its clamp takes tensors as well, so both ends become
+    per-action tensors."""
+    names = runner.env.joint_names  # type: ignore[attr-defined]
+    dist = runner.alg.actor.distribution
+    if getattr(dist, "std_type", None) != "scalar":
+        raise TrainError("per-joint noise floors need rsl-rl's scalar std parameter")
+    low = torch.full((len(names),), max(cfg.min_noise_std, 1e-6), device=dist.std_param.device)
+    if cfg.min_spine_noise_std > 0:
+        spine = [i for i, n in enumerate(names) if spec.joint_kind(n) == "spine"]
+        if not spine:
+            raise TrainError("ppo.min_spine_noise_std: the rigid robot has no spine joints")
+        low[spine] = low[spine].clamp(min=cfg.min_spine_noise_std)
+    if cfg.floor_joints_std > 0:
+        chosen = [i for i, n in enumerate(names) if n.endswith(tuple(cfg.floor_joints))]
+        if not chosen:
+            raise TrainError(f"ppo.floor_joints {','.join(cfg.floor_joints)}: no joint of this robot")
+        low[chosen] = low[chosen].clamp(min=cfg.floor_joints_std)
+    dist.std_range = [low, torch.full_like(low, float(dist.std_range[1]))]
+
+
+def cap_noise(runner: OnPolicyRunner, cap: float) -> None:
+    """Hold every action's noise std parameter at ``cap`` or under, after every PPO update. Clamping
+    only where actions are sampled (rsl-rl's ``std_range``) leaves a parameter above the cap with no
+    gradient, so it never comes down: the noise would stay pinned at the cap for the whole run."""
+    dist = runner.alg.actor.distribution
+    if getattr(dist, "std_type", None) != "scalar":
+        raise TrainError("ppo.max_noise_std needs rsl-rl's scalar std parameter")
+    with torch.no_grad():
+        dist.std_param.clamp_(max=cap)
+    update = runner.alg.update
+
+    def capped_update(*args, **kwargs):
+        out = update(*args, **kwargs)
+        with torch.no_grad():
+            dist.std_param.clamp_(max=cap)
+        return out
+
+    runner.alg.update = capped_update  # type: ignore[method-assign]
