@@ -78,7 +78,8 @@ def _policy(cfg: NoiseConfig):
 
 
 def _scale_spine_noise(env, policy, scale: float) -> list[float]:
-    """Scale the spine joints' std parameter in place; every action's std after it."""
+    """Scale the spine joints' std parameter in place; every action's std after it, as sampled
+    (within the distribution's floors and cap)."""
     from scheetah.robot import spec
 
     spine = [i for i, n in enumerate(env.joint_names) if spec.joint_kind(n) == "spine"]
@@ -90,7 +91,8 @@ def _scale_spine_noise(env, policy, scale: float) -> list[float]:
                 else:
                     p[spine] *= scale
             std = p.detach().exp() if "log" in name else p.detach()
-            return [round(float(x), 3) for x in std]
+            low, high = getattr(policy.distribution, "std_range", (0.0, float("inf")))
+            return [round(float(x), 3) for x in std.clamp(low, high)]  # as the actions are drawn
     return []
 
 
