@@ -6,6 +6,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+IN_PROCESS = ["--num-envs", "8", "--set", "ppo.hidden_dims=16,16", "--set", "ppo.num_steps_per_env=4",
+              "--no-progress"]  # fmt: skip
+"""Smaller still, for runs trained in the test's own process (``scheetah.cli.main``)."""
 TINY = [
     "--num-envs",
     "16",

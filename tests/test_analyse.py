@@ -8,16 +8,7 @@ from pathlib import Path
 import pytest
 
 from scheetah.cli import main
-
-TINY = [
-    "--num-envs",
-    "8",
-    "--set",
-    "ppo.hidden_dims=16,16",
-    "--set",
-    "ppo.num_steps_per_env=4",
-    "--no-progress",
-]
+from tests.helpers import IN_PROCESS as TINY
 
 
 @pytest.fixture(scope="module")

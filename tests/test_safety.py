@@ -19,17 +19,9 @@ import torch
 
 from scheetah import checkpoint
 from scheetah.cli import main
+from tests.helpers import IN_PROCESS as TINY
 
 REPO = Path(__file__).resolve().parents[1]
-TINY = [
-    "--num-envs",
-    "8",
-    "--set",
-    "ppo.hidden_dims=16,16",
-    "--set",
-    "ppo.num_steps_per_env=4",
-    "--no-progress",
-]
 
 
 class _Payload:
