@@ -114,3 +114,24 @@ def test_bumps_travel_with_their_robot_and_start_clear_of_its_feet():
     assert (np.abs(rel) <= field.extent / 2 + 1e-9).all()  # the whole patch is around the robot
     field.write(env.sim.mocap_pos)
     assert np.allclose(env.sim.mocap_pos[:, :25, 2], field.top - 0.05)
+
+
+def test_the_conditions_curriculum_scales_them_with_the_forward_range():
+    """With ``conditions_curriculum`` a reset at forward fraction f = 0.5 draws bumps up to 2 cm,
+    delays up to 1 step (0.5 x 2) and jumping targets at half the share; off, all in full."""
+    rand = {**DomainRandConfig.off().__dict__, "latency": True, "latency_steps": (0, 2), "bumps": True}
+    n = 2000
+    grown = env_with(n, DomainRandConfig(**{**rand, "conditions_curriculum": True}), jump_fraction=0.5)
+    full = env_with(n, DomainRandConfig(**rand), jump_fraction=0.5)
+    for env in (grown, full):
+        env.curriculum.lin_fraction = 0.5
+        env._reset_envs(torch.arange(n))
+    assert grown.bumps.top.max() <= 0.02 + 1e-12 and full.bumps.top.max() > 0.03
+    assert set(grown.delay.delay.tolist()) == {0, 1} and set(full.delay.delay.tolist()) == {
+        0,
+        1,
+        2,
+    }  # round(0.5)
+    share = grown.jumping.float().mean().item()
+    assert share == pytest.approx(0.25, abs=4 * math.sqrt(0.25 * 0.75 / n))
+    assert full.jumping.float().mean().item() == pytest.approx(0.5, abs=4 * math.sqrt(0.25 / n))

@@ -73,6 +73,11 @@ class DomainRandConfig(C.Checked):
     """Range of a bump's height above the floor, m."""
     bump_count: int = 25
     """Bumps per robot, on a jittered grid 0.5 m apart (25: a 2.5 m square patch)."""
+    conditions_curriculum: bool = False
+    """Grow the conditions with the forward command's curriculum: bump heights, the latency's range
+    above its low end and the share of jumping commands are scaled by the forward range's fraction,
+    so a robot meets them in full only once it runs the full command range. Off: in full from the
+    first iteration."""
 
     @classmethod
     def off(cls) -> DomainRandConfig:

@@ -25,12 +25,14 @@ class ActionDelay:
         self.delay = torch.zeros(num_envs, dtype=torch.long)
         self._rows = torch.arange(num_envs)
 
-    def reset(self, ids: torch.Tensor, hold: torch.Tensor | None = None) -> None:
-        """New delays for robots ``ids``; their pending actions become ``hold`` (default zero: the
-        default pose), so that a reset never replays an action of the episode before."""
+    def reset(self, ids: torch.Tensor, hold: torch.Tensor | None = None, strength: float = 1.0) -> None:
+        """New delays for robots ``ids``, up to ``strength`` of the way from the low to the high
+        end (a curriculum's share); their pending actions become ``hold`` (default zero: the default
+        pose), so that a reset never replays an action of the episode before."""
         if len(ids) == 0:
             return
-        self.delay[ids] = torch.randint(self.low, self.high + 1, (len(ids),), generator=self.generator)
+        high = self.low + int((self.high - self.low) * strength + 0.5)  # to the nearest, halves up
+        self.delay[ids] = torch.randint(self.low, high + 1, (len(ids),), generator=self.generator)
         self.ring[:, ids] = 0.0 if hold is None else hold[ids]
 
     def push(self, action: torch.Tensor) -> torch.Tensor:

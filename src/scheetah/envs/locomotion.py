@@ -86,8 +86,7 @@ class LocomotionEnv(VecEnv):
         self.reward_terms = {k: t for k, t in cfg.rewards.items() if t.weight != 0.0}
         self._weights = {k: t.weight for k, t in self.reward_terms.items()}
         self.episode_sums = {name: torch.zeros(n) for name in self.reward_terms}
-        self.recent_rewards: dict[str, float] = {}
-        """Per-term mean episode reward (per second) of the latest episodes to end."""
+        self.recent_rewards: dict[str, float] = {}  # per-term mean episode reward per second, latest ends
         self.diverged_total = 0
         self._ctrl64 = np.zeros((n, a))
         self._gravity = torch.tensor([0.0, 0.0, -1.0]).expand(n, 3)
@@ -98,8 +97,7 @@ class LocomotionEnv(VecEnv):
         r = cfg.randomization
         self.delay = ActionDelay(n, a, r.latency_steps, self.generator) if r.latency else None
         self.bumps = BumpField(n, r.bump_count, r.bump_height, self.np_rng) if r.bumps else None
-        self.jumping = torch.zeros(n, dtype=torch.bool)
-        """Robots whose current target was given at once (``commands.jump_fraction``)."""
+        self.jumping = torch.zeros(n, dtype=torch.bool)  # targets given at once (commands.jump_fraction)
         self._last_rec = np.zeros((n, cfg.decimation, self.sim.model.nsensordata))
         self._reset_envs(torch.arange(n))
         self.state = self._read_state(self._last_rec, fresh=torch.ones(n, dtype=torch.bool))
@@ -274,11 +272,14 @@ class LocomotionEnv(VecEnv):
             self.events.push(self.dt)
 
     def _draw_jumps(self, ids: torch.Tensor) -> None:
-        """Which of these robots' new targets jump instead of ramping (no draw at all when none
-        may: the random stream stays that of a run without jumps)."""
+        """Which new targets jump instead of ramping (no draw when none may: the same random stream)."""
         if self.cfg.commands.jump_fraction > 0:
             draw = torch.rand(len(ids), generator=self.generator)
-            self.jumping[ids] = draw < self.cfg.commands.jump_fraction
+            self.jumping[ids] = draw < self.cfg.commands.jump_fraction * self._strength()
+
+    def _strength(self) -> float:
+        """The share of the conditions a reset draws (``randomization.conditions_curriculum``)."""
+        return self.curriculum.lin_fraction if self.cfg.randomization.conditions_curriculum else 1.0
 
     def _sample_targets(self, k: int) -> torch.Tensor:
         cur = self.curriculum
@@ -324,7 +325,7 @@ class LocomotionEnv(VecEnv):
         qpos[:, qadr] = torch.clamp(joints, lo[qadr - 7], hi[qadr - 7])
         self.sim.reset(ids.numpy(), qpos=qpos.numpy(), qvel=0.0)
         if self.bumps is not None:
-            self.bumps.reset(ids.numpy(), qpos[:, :2].numpy())
+            self.bumps.reset(ids.numpy(), qpos[:, :2].numpy(), self._strength())
             self.bumps.write(self.sim.mocap_pos)
         self.feet.reset(ids)
         self.episode_length_buf[ids] = 0
@@ -335,7 +336,7 @@ class LocomotionEnv(VecEnv):
         self.command[ids] = 0.0 if c.ramp else self.command_target[ids]
         self._draw_jumps(ids)
         if self.delay is not None:
-            self.delay.reset(ids)
+            self.delay.reset(ids, strength=self._strength())
         self.command_timer[ids] = c.resample_s
         self.lin_accel[ids] = self._uniform(k, c.lin_accel)
         self.yaw_accel[ids] = self._uniform(k, c.yaw_accel)

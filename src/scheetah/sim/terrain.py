@@ -70,15 +70,16 @@ class BumpField:
         self.top = np.zeros((num_envs, count))
         """Height of each bump's top above the floor, m."""
 
-    def reset(self, ids: np.ndarray, centre: np.ndarray) -> None:
-        """New bumps for robots ``ids`` around their reset positions ``centre`` ``(k, 2)``."""
+    def reset(self, ids: np.ndarray, centre: np.ndarray, strength: float = 1.0) -> None:
+        """New bumps for robots ``ids`` around their reset positions ``centre`` ``(k, 2)``, their
+        heights scaled by ``strength`` (a curriculum's share of the full heights)."""
         k = len(ids)
         if k == 0:
             return
         jitter = self.rng.uniform(-0.25, 0.25, size=(k, self.count, 2)) * self.spacing
         offsets = self._grid[None] + jitter
         self.xy[ids] = centre[:, None, :] + offsets
-        top = self.rng.uniform(*self.height, size=(k, self.count))
+        top = self.rng.uniform(*self.height, size=(k, self.count)) * strength
         top[np.linalg.norm(offsets, axis=2) < self.clear_radius] = 0.0
         self.top[ids] = top
 
