@@ -6,6 +6,8 @@ say how close the environment (and training) come to what this machine can physi
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import platform
 import time
@@ -18,13 +20,15 @@ import torch
 
 from scheetah import checks as C
 from scheetah.robot import spec
+from scheetah.sim.base import BACKEND_RULES, BackendOptions
 
 
 @dataclass
-class BenchConfig(C.Checked):
+class BenchConfig(BackendOptions):
     """What ``scheetah bench`` measures."""
 
     RULES = {
+        **BACKEND_RULES,
         "robot": C.one_of(*spec.VARIANTS),
         "num_envs": C.at_least(1),
         "threads": C.non_negative,
@@ -59,11 +63,20 @@ class BenchConfig(C.Checked):
     bumps; both change the step, the other conditions only its numbers)."""
 
 
-def _env_config(robot: str, n: int, threads: int, conditions: bool, seed: int = 0):
+def _env_config(robot: str, n: int, threads: int, conditions: bool, seed: int = 0, backend: str = "mujoco",
+                device: str = "cpu"):  # fmt: skip
     from scheetah.envs.config import DomainRandConfig, EnvConfig
 
     rand = DomainRandConfig(latency=conditions, bumps=conditions)
-    return EnvConfig(robot=robot, num_envs=n, threads=threads, seed=seed, randomization=rand)
+    return EnvConfig(
+        robot=robot,
+        num_envs=n,
+        threads=threads,
+        seed=seed,
+        randomization=rand,
+        backend=backend,
+        device=device,
+    )
 
 
 def _rate(fn: Callable[[], int], seconds: float) -> float:
@@ -190,15 +203,17 @@ def _median_rounds(
 
 def train_rate(
     robot: str, n: int, threads: int, iterations: int, hidden: tuple[int, ...], compile: bool = False,
-    conditions: bool = False,
+    conditions: bool = False, backend: str = "mujoco", device: str = "cpu",
 ) -> dict:  # fmt: skip
-    """Whole PPO iterations (collection + update), as physics steps simulated per second."""
+    """Whole PPO iterations (collection + update), as physics steps simulated per second; the
+    networks on ``device``."""
     from scheetah.envs.locomotion import LocomotionEnv
     from scheetah.train.ppo import PPOConfig, make_runner
 
-    env = LocomotionEnv(_env_config(robot, n, threads, conditions))
-    ppo = PPOConfig(hidden_dims=hidden, save_interval=10**9, compile=compile)
-    runner = make_runner(env, ppo, log_dir=None)
+    env = LocomotionEnv(_env_config(robot, n, threads, conditions, 0, backend, device))
+    ppo = PPOConfig(hidden_dims=hidden, save_interval=10**9, compile=compile, device=device)
+    with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the networks
+        runner = make_runner(env, ppo, log_dir=None)
     runner.learn(1)  # warm-up: allocations, first normaliser pass
     start = time.perf_counter()
     runner.learn(iterations)
@@ -210,6 +225,13 @@ def train_rate(
 def run(cfg: BenchConfig, progress: Callable[[str], None] = print) -> dict:
     from scheetah.robot import build
     from scheetah.sim.batch import default_threads
+
+    if cfg.backend != "mujoco" or cfg.device != "cpu":  # bench_warp.run_warp measures MuJoCo Warp
+        from scheetah.errors import InputError
+
+        raise InputError(
+            f"--backend {cfg.backend} --device {cfg.device}: bench.run measures C MuJoCo on the CPU"
+        )
 
     threads = cfg.threads or default_threads()
     torch.set_num_threads(threads)
@@ -274,6 +296,7 @@ def run(cfg: BenchConfig, progress: Callable[[str], None] = print) -> dict:
 
 def table(result: dict) -> str:
     rows = [
+        *([("ceiling (engine)", "ceiling")] if "device" in result else []),
         ("ceiling (rollout)", "ceiling_rollout"),
         ("ceiling (batch)", "ceiling_batch"),
         ("env", "env"),
@@ -284,7 +307,8 @@ def table(result: dict) -> str:
         ("MuJoCo Warp CPU", "mujoco_warp_cpu"),
     ]
     lines = [
-        f"scheetah bench: {result['robot']}, num_envs {result['num_envs']}, threads {result['threads']}",
+        f"scheetah bench: {result['robot']}, num_envs {result['num_envs']}, "
+        + (f"MuJoCo Warp on {result['device']}" if "device" in result else f"threads {result['threads']}"),
         f"{'row':<20}{'physics steps/s':>18}{'x ceiling':>12}",
     ]
     for label, key in rows:

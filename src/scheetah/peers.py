@@ -9,7 +9,7 @@ from __future__ import annotations
 import re
 import time
 
-_MJWARP_PIP = "pip install mujoco-warp==4.0.0 warp-lang==1.19.0"
+_MJWARP_PIP = "pip install 'scheetah[gpu]'"
 
 _DCMOTOR = re.compile(r"<dcmotor\b(?P<attrs>[^>]*?)/>", re.DOTALL)
 _ATTR = re.compile(r'(?P<key>[\w:-]+)\s*=\s*"(?P<value>[^"]*)"')

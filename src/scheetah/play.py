@@ -12,13 +12,15 @@ import numpy as np
 
 from scheetah import checks as C
 from scheetah.robot import spec
+from scheetah.sim.base import BACKEND_RULES, BackendOptions
 
 
 @dataclass
-class PlayConfig(C.Checked):
+class PlayConfig(BackendOptions):
     """Watch a policy."""
 
     RULES = {
+        **BACKEND_RULES,
         "robot": C.one_of("", *spec.VARIANTS),
         "seconds": C.positive,
         "viewer_seconds": C.non_negative,
@@ -54,7 +56,7 @@ def record(cfg: PlayConfig, width: int = 1280, height: int = 720, fps: int = 50)
     from scheetah.eval.rollout import eval_env, run, speed_captions, video
     from scheetah.policy import resolve
 
-    policy = resolve(cfg.policy, cfg.robot, "gallop")
+    policy = resolve(cfg.policy, cfg.robot, "gallop", backend=cfg)
     env = eval_env(policy, 1, cfg.seconds, cfg.vx, cfg.vy, cfg.wz, accel=2.0, threads=1)
     trace = run(policy, env, cfg.seconds)
     out = Path(cfg.out)
@@ -94,7 +96,7 @@ def interactive(cfg: PlayConfig) -> int:
     from scheetah.eval.rollout import eval_env
     from scheetah.policy import resolve
 
-    policy = resolve(cfg.policy, cfg.robot, "gallop")
+    policy = resolve(cfg.policy, cfg.robot, "gallop", backend=cfg)
     env = eval_env(policy, 1, 3600.0, cfg.vx, cfg.vy, cfg.wz, accel=2.0, threads=1)
     command = np.array([cfg.vx, cfg.vy, cfg.wz])
 

@@ -41,15 +41,20 @@ def exported_run(run_dir: Path) -> Path:
     return exported
 
 
-def resolve(policy: str, robot: str, task: str, policies: str = "policies") -> Policy:
+def resolve(policy: str, robot: str, task: str, policies: str = "policies", backend=None) -> Policy:
     """The policy an experiment runs: ``policy`` (a folder or run directory) checked against
     ``robot`` when both are given, else the shipped ``policies/<task>-<robot>/`` (robot default
-    spine)."""
+    spine). ``backend`` (a ``sim.base.BackendOptions``) picks the engine its envs simulate on."""
     if robot and robot not in spec.VARIANTS:
         raise PolicyError(f"--robot {robot!r}: choose one of {', '.join(spec.VARIANTS)}")
-    if policy:
-        return Policy(Path(policy), robot=robot or None)
-    return Policy(Path(policies) / f"{task}-{robot or 'spine'}")
+    found = (
+        Policy(Path(policy), robot=robot or None)
+        if policy
+        else Policy(Path(policies) / f"{task}-{robot or 'spine'}")
+    )
+    if backend is not None:
+        found.simulator = {"backend": backend.backend, "device": backend.device}
+    return found
 
 
 class Policy:
@@ -80,6 +85,8 @@ class Policy:
         observations = self._observation_size(desc_file)
         self.hip_action_scale = self._hip_action_scale(desc_file)
         self.physics = self._physics(desc_file)
+        self.simulator = {"backend": "mujoco", "device": "cpu"}
+        """``EnvConfig`` fields of the engine the evaluations run it on (``resolve``'s ``backend``)."""
         self._check_drive(desc_file)
         onnx_file = self._onnx_file(folder, desc_file)
         self.session, self._input = _session(onnx_file, desc_file, observations, len(self.joint_order))

@@ -32,11 +32,10 @@ def _finished(run_dir: Path) -> bool:
 
 
 def _run_options(cfg, options: dict) -> None:
-    """Options that change how a stage runs, not what it learns: threads and compilation."""
-    if options.get("threads") is not None:
-        cfg.env.threads = options["threads"]
-    if options.get("compile") is not None:
-        cfg.ppo.compile = options["compile"]
+    """Options that change how a stage runs, not what it learns (``train.overrides.run_options``)."""
+    from scheetah.train.overrides import run_options
+
+    run_options(cfg, **options)
 
 
 def _train_stage(recipe: rc.Recipe, index: int, robot: str, seed: int, smoke: bool, recipe_dir: Path,
@@ -139,7 +138,12 @@ def cmd_recipe(args: argparse.Namespace) -> int:
         rc.write_truth(recipe_dir, recipe, robot, args.seed or 0, args.smoke)
     print(f"recipe run: {recipe_dir}", flush=True)
     try:
-        options = {"threads": args.threads, "compile": args.compile}
+        options = {
+            "threads": args.threads,
+            "compile": args.compile,
+            "backend": args.backend,
+            "device": args.device,
+        }
         policy = run(recipe_dir, show_progress=not args.no_progress, options=options)
     except KeyboardInterrupt as exc:
         print(f"scheetah train: {exc or 'interrupted'}; resume with: scheetah train --resume {recipe_dir}")

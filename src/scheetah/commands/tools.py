@@ -32,7 +32,15 @@ def cmd_bench(args: argparse.Namespace) -> int:
     cfg = config_from_args(bench.BenchConfig, args)
     if args.json:
         writable_file(args.json, "--json")  # before a benchmark of minutes, which writes last
-    result = bench.run(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    progress = lambda msg: print(msg, file=sys.stderr, flush=True)  # noqa: E731
+    if cfg.backend == "warp":
+        from scheetah.bench_warp import run_warp
+
+        result = run_warp(cfg, progress)
+    else:
+        if cfg.device != "cpu":
+            raise UserError(f"--device {cfg.device}: the mujoco backend runs on the CPU; use --backend warp")
+        result = bench.run(cfg, progress)
     print(bench.table(result))
     if args.json:
         bench.write_json(result, args.json)

@@ -80,11 +80,7 @@ def train_config(args: argparse.Namespace):
     cfg = _resumed_config(args) if args.resume else _new_config(args)
     if args.iterations is not None:
         overrides.set_field(cfg, "iterations", args.iterations, "--iterations")
-    if args.threads is not None:
-        # Threads only split the same batch across cores, so a resumed run may change them.
-        overrides.set_field(cfg.env, "threads", args.threads, "--threads")
-    if args.compile is not None:  # the same computation, compiled: a resume may change it too
-        cfg.ppo.compile = args.compile
+    overrides.run_options(cfg, args.threads, args.compile, args.backend, args.device)
     _warm_start_config(cfg, args)
     return cfg
 
@@ -192,6 +188,34 @@ def cmd_curves(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_run_args(train) -> None:
+    """The options that change where and how fast a run computes (``overrides.run_options``)."""
+    from scheetah.sim import BACKENDS
+
+    train.add_argument(
+        "--threads", type=int, default=None, help="physics threads, 0 = all cores (default: 0)"
+    )
+    train.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default=None,
+        help="physics engine: mujoco (C MuJoCo on the CPU) or warp (MuJoCo Warp, pip install "
+        "'scheetah[gpu]') (default: mujoco)",
+    )
+    train.add_argument(
+        "--device",
+        default=None,
+        help="where the networks learn, and the warp backend simulates: cpu, cuda or cuda:N (default: cpu)",
+    )
+    train.add_argument(
+        "--compile",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="torch.compile the networks: a faster PPO update after a compilation at the start "
+        "(default: off; needs a C++ compiler)",
+    )
+
+
 def add_train_parser(sub) -> None:
     from scheetah.robot.spec import VARIANTS
 
@@ -219,16 +243,7 @@ def add_train_parser(sub) -> None:
     train.add_argument("--num-envs", type=int, default=None, help="robots simulated together (default: 4096)")
     train.add_argument("--iterations", type=int, default=None, help="PPO iterations in total (task default)")
     train.add_argument("--seed", type=int, default=None, help="random seed (default: 0)")
-    train.add_argument(
-        "--threads", type=int, default=None, help="physics threads, 0 = all cores (default: 0)"
-    )
-    train.add_argument(
-        "--compile",
-        action=argparse.BooleanOptionalAction,
-        default=None,
-        help="torch.compile the networks: a faster PPO update after a compilation at the start "
-        "(default: off; needs a C++ compiler)",
-    )
+    _add_run_args(train)
     train.add_argument(
         "--save-interval", type=int, default=None, help="iterations between checkpoints (default: 50)"
     )

@@ -9,6 +9,7 @@ from scheetah import checks as C
 from scheetah.mdp import rewards as R
 from scheetah.mdp.commands import CommandConfig
 from scheetah.robot import build, spec
+from scheetah.sim.base import BACKEND_RULES
 
 PHYSICS_DT_MAX = 0.02
 """The longest physics step accepted, s (four times the model's 0.005)."""
@@ -125,6 +126,7 @@ class EnvConfig(C.Checked):
         "robot": C.one_of(*spec.VARIANTS),
         "num_envs": C.at_least(1),
         "threads": C.non_negative,
+        **BACKEND_RULES,
         "seed": C.non_negative,
         "episode_length_s": C.positive,
         "decimation": C.at_least(1),
@@ -149,7 +151,13 @@ class EnvConfig(C.Checked):
     num_envs: int = 4096
     """Robots simulated together."""
     threads: int = 0
-    """Physics threads; 0 uses every core."""
+    """Physics threads; 0 uses every core (the mujoco backend's)."""
+    backend: str = "mujoco"
+    """Physics engine: ``mujoco`` (C MuJoCo on the CPU's cores) or ``warp`` (MuJoCo Warp, ``pip
+    install 'scheetah[gpu]'``; the same env, MDP and training above it)."""
+    device: str = "cpu"
+    """Where the warp backend simulates: ``cuda``, ``cuda:N``, or ``cpu`` (Warp's CPU device, 8-20x
+    slower than C MuJoCo: for tests). The mujoco backend runs on the CPU only."""
     seed: int = 0
     """Seed of every random draw of the environment."""
     episode_length_s: float = 20.0

@@ -11,30 +11,30 @@ import torch
 
 from scheetah.envs.config import DomainRandConfig
 from scheetah.robot import spec
-from scheetah.sim.batch import BatchSim
+from scheetah.sim.base import SimLayout
 
 
 class DomainRandomizer:
     """Per-robot physics drawn at every reset (``randomize``) and pushes now and then (``push``)."""
 
     def __init__(
-        self, sim: BatchSim, cfg: DomainRandConfig, np_rng: np.random.Generator, generator: torch.Generator
+        self, sim: SimLayout, cfg: DomainRandConfig, np_rng: np.random.Generator, generator: torch.Generator
     ):
         self.sim, self.cfg, self.np_rng, self.generator = sim, cfg, np_rng, generator
         n = sim.num_envs
         self.friction = torch.full((n,), spec.FRICTION)
         """Each robot's foot-floor friction coefficient now."""
         self.push_timer = torch.zeros(n)
-        r, m, b = cfg, sim.model, sim.batch
+        r, m = cfg, sim.model
         self.fields = {}
         if r.friction:
-            self.fields["geom_friction"] = b.expand("geom_friction")
+            self.fields["geom_friction"] = sim.expand("geom_friction")
         if r.base_mass or r.link_mass or r.com:
-            self.fields["body_mass"] = b.expand("body_mass")
-            self.fields["body_inertia"] = b.expand("body_inertia")
-            self.fields["body_ipos"] = b.expand("body_ipos")
+            self.fields["body_mass"] = sim.expand("body_mass")
+            self.fields["body_inertia"] = sim.expand("body_inertia")
+            self.fields["body_ipos"] = sim.expand("body_ipos")
         if r.gains:
-            self.fields["actuator_gainprm"] = b.expand("actuator_gainprm")
+            self.fields["actuator_gainprm"] = sim.expand("actuator_gainprm")
         self.nominal = {k: getattr(m, k).copy() for k in self.fields}
         self.base_body = m.body("trunk_front").id
 
@@ -68,7 +68,7 @@ class DomainRandomizer:
             self.fields["body_mass"][idx] = mass
             self.fields["body_inertia"][idx] = inertia
             self.fields["body_ipos"][idx] = ipos
-            self.sim.batch.set_const(idx)
+            self.sim.set_const(idx)
         if r.gains:
             gain = np.repeat(self.nominal["actuator_gainprm"][None], k, 0)
             gain[:, :, 4] *= rng.uniform(*r.gain_scale, size=(k, gain.shape[1]))  # kp
@@ -97,17 +97,17 @@ class SpineAssist:
     straight, with a damper of 2 % of it, fading geometrically to 1 % over
     ``spine_assist_iterations`` and then gone."""
 
-    def __init__(self, sim: BatchSim, stiffness: float, iterations: int, spine: list[str]):
-        m, b = sim.model, sim.batch
+    def __init__(self, sim: SimLayout, stiffness: float, iterations: int, spine: list[str]):
+        m = sim.model
         self.start, self.iterations, self.nominal_damping = stiffness, iterations, m.dof_damping
-        self.jnt_stiffness, self.dof_damping = b.expand("jnt_stiffness"), b.expand("dof_damping")
+        self.jnt_stiffness, self.dof_damping = sim.expand("jnt_stiffness"), sim.expand("dof_damping")
         self.jnt = [m.joint(j).id for j in spine]
         self.dof = [int(m.joint(j).dofadr[0]) for j in spine]
         self.stiffness = 0.0
         self.set_iteration(0)
 
     @classmethod
-    def of(cls, sim: BatchSim, cfg) -> SpineAssist | None:
+    def of(cls, sim: SimLayout, cfg) -> SpineAssist | None:
         """The assist ``cfg`` (an ``EnvConfig``) asks for, or None (off, or no spine joints)."""
         spine = [j for j in sim.joint_names if spec.joint_kind(j) == "spine"]
         if cfg.spine_assist_stiffness <= 0 or not spine:

@@ -1,4 +1,4 @@
-"""The batched locomotion environment: rsl-rl's ``VecEnv`` over :class:`~scheetah.sim.batch.BatchSim`.
+"""The batched locomotion environment: rsl-rl's ``VecEnv`` over ``sim.batch`` or ``sim.warp``.
 
 One control step, in :meth:`LocomotionEnv.step`: actions (delayed per robot by ``envs.latency``)
 -> joint targets (``q* = q_default + scale * a``) -> the substeps in one C call, the motors'
@@ -31,7 +31,7 @@ from scheetah.mdp.curriculum import CurriculumScorer
 from scheetah.mdp.math import euler_quat, quat_mul, quat_rotate_inverse, random_quat, yaw_quat
 from scheetah.mdp.state import FootTimers, State
 from scheetah.robot import spec
-from scheetah.sim.batch import BatchSim
+from scheetah.sim import backends
 from scheetah.sim.terrain import BumpField
 
 
@@ -48,8 +48,8 @@ class LocomotionEnv(VecEnv):
             checks.check(part)
         self.cfg = cfg
         self.device = "cpu"
-        self.sim = BatchSim(
-            cfg.robot, cfg.num_envs, nthread=cfg.threads or None, substeps=cfg.decimation,
+        self.sim = backends.create(
+            cfg.backend, cfg.device, cfg.robot, cfg.num_envs, threads=cfg.threads, substeps=cfg.decimation,
             timestep=cfg.physics_dt, armature=cfg.armature,
             bumps=cfg.randomization.bump_count if cfg.randomization.bumps else 0,
         )  # fmt: skip

@@ -32,6 +32,7 @@ from scheetah.eval.rollout import eval_env
 from scheetah.mdp.math import quat_rotate
 from scheetah.policy import Policy, resolve
 from scheetah.robot import spec
+from scheetah.sim.base import BACKEND_RULES, BackendOptions
 
 RADIUS, STRAIGHT = 1.0, 4.0
 RAMP_ACCEL = 2.0
@@ -126,10 +127,11 @@ def path_error(xy: np.ndarray) -> float:
 
 
 @dataclass
-class Figure8Config(C.Checked):
+class Figure8Config(BackendOptions):
     """The figure-8 experiment."""
 
     RULES = {
+        **BACKEND_RULES,
         "robot": C.one_of("", *spec.VARIANTS),
         "speeds": C.listed(float, C.positive),
         "gain": C.that(lambda g: g >= 0, "must be positive, or 0 for pure pursuit's 2 v_x / lookahead"),
@@ -295,7 +297,7 @@ OUTPUTS = ("results.json", "figure8.png", "figure8.mp4")
 
 
 def evaluate(cfg: Figure8Config, progress=None) -> dict:
-    policy = resolve(cfg.policy, cfg.robot, "turn")
+    policy = resolve(cfg.policy, cfg.robot, "turn", backend=cfg)
     out = out_folder(cfg.out, OUTPUTS)
     result: dict = {"policy": str(policy.folder), "robot": policy.robot}
     done: dict[str, dict] = {}

@@ -17,15 +17,17 @@ from scheetah.eval.registry import ENGINES, all_runs
 from scheetah.eval.report_render import render
 from scheetah.eval.report_targets import targets
 from scheetah.robot import spec
+from scheetah.sim.base import BACKEND_RULES, BackendOptions
 
 __all__ = ["OUTPUTS", "AllConfig", "compare_righting", "load_results", "render", "run_all", "targets"]
 
 
 @dataclass
-class AllConfig(C.Checked):
+class AllConfig(BackendOptions):
     """Every experiment on every shipped policy."""
 
     RULES = {
+        **BACKEND_RULES,
         "robot": C.one_of("", *spec.VARIANTS),
         "trials": C.non_negative,
         "experiments": C.listed(str, choices=tuple(all_runs())),
@@ -101,8 +103,9 @@ def plan(cfg: AllConfig, progress=print) -> tuple[dict, list[tuple]]:
                     continue
                 extra = {"engine": engine} if len(experiment.engines) > 1 else {}
                 run_cfg = config_cls(
-                    policy=str(folder), trials=cfg.trials or run.trials, out=str(Path(cfg.out) / key), **extra
-                )
+                    policy=str(folder), trials=cfg.trials or run.trials, out=str(Path(cfg.out) / key),
+                    backend=cfg.backend, device=cfg.device, **extra,
+                )  # fmt: skip
                 todo.append((key, folder, module.evaluate, run_cfg, module.OUTPUTS))
     return results, todo
 

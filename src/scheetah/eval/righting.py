@@ -25,6 +25,7 @@ from scheetah.eval.rollout import righted as success
 from scheetah.mdp.commands import CommandConfig
 from scheetah.policy import Policy, resolve
 from scheetah.robot import spec
+from scheetah.sim.base import BACKEND_RULES, BackendOptions
 
 CASES = {"pitch90": (0.0, 90.0), "roll135_pitch45": (135.0, 45.0), "roll180": (180.0, 0.0)}
 """The paper's three initial orientations, (roll, pitch) in degrees."""
@@ -32,10 +33,11 @@ TRUNK = [spec.CONTACT_GEOMS.index(g) for g in ("trunk_front", "yaw_link", "pitch
 
 
 @dataclass
-class RightingConfig(C.Checked):
+class RightingConfig(BackendOptions):
     """The self-righting experiment."""
 
     RULES = {
+        **BACKEND_RULES,
         "robot": C.one_of("", *spec.VARIANTS),
         "trials": C.at_least(1),
         "height": C.positive,
@@ -76,7 +78,7 @@ class RightingConfig(C.Checked):
 def drop(policy: Policy, cfg: RightingConfig, roll: float, pitch: float, tick=None) -> dict:
     env_cfg = EnvConfig(
         robot=policy.robot, num_envs=cfg.trials, seed=cfg.seed, reset_mode="fall", fall_height=cfg.height,
-        hip_action_scale=policy.hip_action_scale, **policy.physics,
+        hip_action_scale=policy.hip_action_scale, **policy.physics, **policy.simulator,
         fall_orientation=f"{roll},{pitch}", fall_orientation_noise_deg=cfg.noise_deg, joint_noise=0.1,
         episode_length_s=cfg.seconds + 1.0, contact_grace_s=1e9, randomization=DomainRandConfig.off(),
         commands=CommandConfig(lin_vel_x=(0.0, 0.0), lin_vel_y=(0.0, 0.0), ang_vel_z=(0.0, 0.0), ramp=False,
@@ -121,7 +123,7 @@ OUTPUTS = ("results.json", "righting.png", "traces.npz", "righting.mp4")
 
 
 def evaluate(cfg: RightingConfig, progress=None) -> dict:
-    policy = resolve(cfg.policy, cfg.robot, "righting")
+    policy = resolve(cfg.policy, cfg.robot, "righting", backend=cfg)
     out = out_folder(cfg.out, OUTPUTS)
     result: dict = {
         "policy": str(policy.folder),

@@ -23,6 +23,7 @@ from scheetah.eval.progress import start
 from scheetah.eval.rollout import eval_env
 from scheetah.policy import Policy, PolicyError, resolve
 from scheetah.robot import spec
+from scheetah.sim.base import BACKEND_RULES, BackendOptions
 
 
 @dataclass(frozen=True)
@@ -61,10 +62,11 @@ paper's moving case."""
 
 
 @dataclass
-class RobustConfig(C.Checked):
+class RobustConfig(BackendOptions):
     """The robustness experiment."""
 
     RULES = {
+        **BACKEND_RULES,
         "robot": C.one_of("", *spec.VARIANTS),
         "trials": C.at_least(1),
         "accel": C.positive,
@@ -171,7 +173,7 @@ def measure(run: dict[str, np.ndarray], robots: slice, window: int) -> dict:
 
 
 def evaluate(cfg: RobustConfig, progress=None) -> dict:
-    policy = resolve(cfg.policy, cfg.robot, "gallop")
+    policy = resolve(cfg.policy, cfg.robot, "gallop", backend=cfg)
     out = out_folder(cfg.out, OUTPUTS)
     commands = commands_of(policy)
     for condition in CONDITIONS:  # refuse a latency the policy's step cannot give before simulating

@@ -127,7 +127,7 @@ def eval_env(policy: Policy, robots: int, seconds: float, vx: float, vy: float, 
         randomization.bumps, randomization.bump_height = True, (0.0, bumps)
     cfg = EnvConfig(
         robot=policy.robot, num_envs=robots, threads=threads, seed=seed, episode_length_s=seconds + 1.0,
-        hip_action_scale=policy.hip_action_scale, **policy.physics,
+        hip_action_scale=policy.hip_action_scale, **policy.physics, **policy.simulator,
         commands=commands, randomization=randomization, joint_noise=0.0, random_heading=False,
         observation_noise=observation_noise,
     )  # fmt: skip

@@ -28,6 +28,7 @@ from scheetah.eval.progress import start
 from scheetah.eval.rollout import Trace, eval_env, run, run_many
 from scheetah.policy import Policy, resolve
 from scheetah.robot import spec
+from scheetah.sim.base import BACKEND_RULES, BackendOptions
 
 SPINE = ("yaw_spine", "pitch_spine", "roll_spine")
 
@@ -57,10 +58,10 @@ SWEEP_RULES: dict[str, C.Rule] = {
 
 
 @dataclass
-class SpeedConfig(C.Checked):
+class SpeedConfig(BackendOptions):
     """The top-speed experiment."""
 
-    RULES = SWEEP_RULES
+    RULES = {**SWEEP_RULES, **BACKEND_RULES}
 
     policy: str = ""
     """Policy folder (policy.onnx + policy.json) or a run directory; empty: the shipped
@@ -214,7 +215,7 @@ OUTPUTS = ("results.json", "speed.png", "gait.png", "speed.mp4")
 
 
 def evaluate(cfg: SpeedConfig, progress=None) -> dict:
-    policy = resolve(cfg.policy, cfg.robot, "gallop")
+    policy = resolve(cfg.policy, cfg.robot, "gallop", backend=cfg)
     out = out_folder(cfg.out, OUTPUTS)
     names = policy.joint_order
     rows, traces = [], []

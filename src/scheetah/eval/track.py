@@ -20,13 +20,15 @@ from scheetah.eval.progress import start
 from scheetah.eval.rollout import eval_env, run
 from scheetah.policy import resolve
 from scheetah.robot import spec
+from scheetah.sim.base import BACKEND_RULES, BackendOptions
 
 
 @dataclass
-class TrackConfig(C.Checked):
+class TrackConfig(BackendOptions):
     """A velocity-tracking check."""
 
     RULES = {
+        **BACKEND_RULES,
         "robot": C.one_of("", *spec.VARIANTS),
         "accel": C.positive,
         "robots": C.at_least(1),
@@ -67,7 +69,7 @@ OUTPUTS = ("results.json", "track.png")
 
 
 def evaluate(cfg: TrackConfig, progress=None) -> dict:
-    policy = resolve(cfg.policy, cfg.robot, "gallop")
+    policy = resolve(cfg.policy, cfg.robot, "gallop", backend=cfg)
     out = out_folder(cfg.out, OUTPUTS)
     env = eval_env(policy, cfg.robots, cfg.seconds, cfg.vx, cfg.vy, cfg.wz, cfg.accel, cfg.seed)
     bar = start(progress, f"track {policy.robot}", cfg.seconds)

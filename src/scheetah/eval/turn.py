@@ -36,13 +36,14 @@ from scheetah.eval.speed import (
 )
 from scheetah.policy import Policy, resolve
 from scheetah.robot import spec
+from scheetah.sim.base import BACKEND_RULES, BackendOptions
 
 
 @dataclass
-class TurnConfig(C.Checked):
+class TurnConfig(BackendOptions):
     """The turning experiment."""
 
-    RULES = {**SWEEP_RULES, "direction": C.one_of("left", "right")}
+    RULES = {**SWEEP_RULES, **BACKEND_RULES, "direction": C.one_of("left", "right")}
 
     policy: str = ""
     """Policy folder (policy.onnx + policy.json) or a run directory; empty: the shipped
@@ -172,7 +173,7 @@ OUTPUTS = ("results.json", "turn.png", "turn.mp4")
 
 
 def evaluate(cfg: TurnConfig, progress=None) -> dict:
-    policy = resolve(cfg.policy, cfg.robot, "turn")
+    policy = resolve(cfg.policy, cfg.robot, "turn", backend=cfg)
     out = out_folder(cfg.out, OUTPUTS)
     total = sum(_seconds(cfg, vx, t) for vx in (0.0, cfg.moving_vx) for t in targets(cfg))
     bar = start(progress, f"turn {policy.robot}", total)

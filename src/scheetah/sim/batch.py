@@ -1,8 +1,8 @@
 """The batched MuJoCo stepper: thousands of robots stepped in C on every core, no RL in it.
 
 A thin layer over ``mujoco.batch.Batch`` (persistent thread pool, the Global Interpreter Lock
-released while stepping). It owns the index maps from the canonical joint order to MuJoCo's
-addresses and the sensor slices, and it tells which robots diverged.
+released while stepping). The index maps and the divergence test are ``sim.base``'s, shared with
+the MuJoCo Warp backend (``sim.warp``).
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 from mujoco import batch
 
-from scheetah.robot import build, spec
+from scheetah.sim.base import SimLayout, load_model
 
 
 def default_threads() -> int:
@@ -24,7 +24,7 @@ def default_threads() -> int:
         return os.cpu_count() or 1
 
 
-class BatchSim:
+class BatchSim(SimLayout):
     """``num_envs`` independent robots (each alone on its own floor) of one variant.
 
     State arrays (``qpos``, ``qvel``, ``ctrl``) are live views: writing them changes the
@@ -41,21 +41,10 @@ class BatchSim:
         armature: float | None = None,
         bumps: int = 0,
     ):
-        spec.check_variant(robot)
         if num_envs < 1:
             raise ValueError(f"num_envs must be at least 1, got {num_envs}")
         self.robot = robot
-        if bumps:
-            from scheetah.sim.terrain import scene_with_bumps
-
-            self.model = mujoco.MjModel.from_xml_string(scene_with_bumps(robot, bumps))
-        else:
-            self.model = build.load_model(robot)
-        m = self.model
-        if timestep is not None:
-            m.opt.timestep = timestep
-        if armature is not None:
-            m.dof_armature[[m.joint(n).dofadr[0] for n in spec.joint_names(robot)]] = armature
+        self.model = m = load_model(robot, timestep, armature, bumps)
         self.num_envs = num_envs
         self.substeps = substeps
         self.nthread = max(1, min(nthread or default_threads(), num_envs))
@@ -66,29 +55,9 @@ class BatchSim:
         self.ctrl = self.batch.bind("ctrl")
         self.actuator_force = self.batch.bind("actuator_force")
         self.mocap_pos = self.batch.bind("mocap_pos") if bumps else None
-        m = self.model
-        self.joint_names = spec.joint_names(robot)
-        self.qadr = np.array([m.joint(n).qposadr[0] for n in self.joint_names])
-        self.vadr = np.array([m.joint(n).dofadr[0] for n in self.joint_names])
-        # actuators are declared in the canonical order (the builder guarantees it)
-        assert [m.actuator(i).name for i in range(m.nu)] == list(self.joint_names)
-        self.ctrl_range = m.actuator_ctrlrange.copy()
-        self.home = m.key("home").id
-        adr = lambda name: int(m.sensor(name).adr[0])  # noqa: E731
-        # The builder lays the contact sensors out back to back (feet: found + 3 force values,
-        # then one count per geom), so they are read with basic slices: views, no copies.
-        first, g = adr(f"{spec.LEGS[0]}_contact"), len(spec.CONTACT_GEOMS)
-        assert [adr(f"{leg}_contact") for leg in spec.LEGS] == list(range(first, first + 16, 4))
-        assert [adr(f"{c}_contact") for c in spec.CONTACT_GEOMS] == list(range(first + 16, first + 16 + g))
-        self.foot_found = slice(first, first + 16, 4)
-        self.foot_force = slice(first + 1, first + 17, 4)  # the normal force follows the count
-        self.body_found = slice(first + 16, first + 16 + g)
-        fv = adr(f"{spec.LEGS[0]}_foot_vel")
-        assert [adr(f"{leg}_foot_vel") for leg in spec.LEGS] == list(range(fv, fv + 12, 3))
-        self.foot_vel = slice(fv, fv + 12)
+        self._bind_layout()
         self._sensor_buf = {"sensordata": np.zeros((num_envs, substeps, m.nsensordata))}
         self._warnings = np.zeros(num_envs, dtype=np.int64)
-        self._failed: np.ndarray | None = None
         self.reset()
 
     # -- stepping -------------------------------------------------------------------------------
@@ -107,21 +76,17 @@ class BatchSim:
             self._failed = np.asarray(exc.ids)
         return out["sensordata"]
 
+    def expand(self, field: str) -> np.ndarray:
+        """The model field ``field`` made per robot, ``(num_envs, ...)``: a live view to write."""
+        return self.batch.expand(field)
+
+    def set_const(self, ids: np.ndarray) -> None:
+        """Recompute the derived constants of robots ``ids`` after their masses changed."""
+        self.batch.set_const(ids)
+
     def warning_counts(self) -> np.ndarray:
         """Total MuJoCo warnings raised so far by each robot, ``(num_envs,)``."""
         return self.batch.warning[:, :, 1].sum(axis=1)
-
-    def diverged(self, qvel_limit: float = 1e3) -> np.ndarray:
-        """Robots whose state is non-finite or absurd, that raised a warning since the last call,
-        or that MuJoCo failed: a boolean mask."""
-        bad = ~np.isfinite(self.qpos).all(1)
-        bad |= ~(np.abs(self.qvel).max(1) <= qvel_limit)  # NaN compares false: caught here too
-        counts = self.warning_counts()
-        bad |= counts > self._warnings
-        self._warnings = counts
-        if self._failed is not None:
-            bad[self._failed] = True
-        return bad
 
     # -- resets ---------------------------------------------------------------------------------
 

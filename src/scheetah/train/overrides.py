@@ -134,3 +134,20 @@ def apply(cfg, assignment: str) -> None:
         except checks.ConfigError as exc:
             undo()
             raise SetRefused(assignment.strip(), exc.value, exc.why) from None
+
+
+def run_options(cfg, threads=None, compile=None, backend=None, device=None) -> None:
+    """Options that change where and how fast a run computes, not what it learns, so a resumed run
+    may change them: physics threads, compiled networks, the physics engine and the device (the
+    networks', and the warp backend's physics). None leaves a setting as it is."""
+    if threads is not None:
+        set_field(cfg.env, "threads", threads, "--threads")
+    if compile is not None:
+        cfg.ppo.compile = compile
+    if backend is not None:
+        set_field(cfg.env, "backend", backend, "--backend")
+    if device is not None:
+        set_field(cfg.ppo, "device", device, "--device")
+        cfg.env.device = device
+    if cfg.env.backend == "mujoco":  # C MuJoCo simulates on the CPU whatever device the networks use
+        cfg.env.device = "cpu"

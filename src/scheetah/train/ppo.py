@@ -99,8 +99,9 @@ class PPOConfig(C.Checked):
     obs_normalization: bool = True
     """Running mean/std normalisation of observations (part of the exported policy)."""
     device: str = "cpu"
-    """Where the networks learn: ``cpu`` or ``cuda`` (the physics stays on the CPU; under torchrun
-    ``cuda`` becomes ``cuda:<LOCAL_RANK>`` and rsl-rl's NCCL path is used)."""
+    """Where the networks learn: ``cpu`` or ``cuda`` (the physics runs where ``env.backend`` and
+    ``env.device`` say; under torchrun ``cuda`` becomes ``cuda:<LOCAL_RANK>`` for both, and rsl-rl's
+    NCCL path is used)."""
     compile: bool = False
     """torch.compile the actor and critic: the update 25 % faster on CPU after about 35 s of
     compilation (needs a C++ compiler)."""
@@ -166,7 +167,8 @@ def train_cfg(cfg: PPOConfig) -> dict:
 
 
 def make_runner(env, cfg: PPOConfig, log_dir: str | None):
-    """An rsl-rl ``OnPolicyRunner`` on ``env`` (CPU). ``log_dir=None`` disables logging and saving."""
+    """An rsl-rl ``OnPolicyRunner`` on ``env``, its networks on ``cfg.device``. ``log_dir=None``
+    disables logging and saving."""
     from rsl_rl.runners import OnPolicyRunner
 
-    return OnPolicyRunner(env, train_cfg(cfg), log_dir=log_dir, device="cpu")
+    return OnPolicyRunner(env, train_cfg(cfg), log_dir=log_dir, device=cfg.device)

@@ -219,8 +219,12 @@ def train(
     is about to learn (the command line records itself there, so a refused command leaves no trace)."""
     rank = int(os.getenv("RANK", "0"))
     world = int(os.getenv("WORLD_SIZE", "1"))
+    if cfg.ppo.device != "cpu" and not torch.cuda.is_available():
+        raise TrainError(f"--device {cfg.ppo.device}: this torch has no CUDA (a CPU build, or no GPU driver)")
     if world > 1:
         cfg.env.seed += rank  # each process its own robots
+        if cfg.env.device == "cuda":  # and its own GPU, as rsl-rl gives its networks
+            cfg.env.device = f"cuda:{int(os.getenv('LOCAL_RANK', '0'))}"
     torch.manual_seed(cfg.env.seed)
     torch.set_num_threads(max(1, (cfg.env.threads or len(os.sched_getaffinity(0))) // world))
     env = LocomotionEnv(cfg.env)
