@@ -25,7 +25,7 @@ COMMANDS = {
     "export": "make a policy folder from a run: ONNX + policy.json, checkpoint, config, commands, curves",
     "curves": "plot a run's TensorBoard curves (rewards, curriculum) to a PNG and print its milestones",
     "eval": "measure policies (experiments write results.json and plots)",
-    "analyse": "measurements that explain a training result",
+    "analyse": "measurements that explain a training result or a policy's limits",
 }
 """Each command's one-line help, in ``--help``'s order: what a command not being run shows. Its
 parser proper, built only when it is the one named, sets the same line (tests/test_help.py)."""

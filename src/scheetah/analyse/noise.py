@@ -120,3 +120,35 @@ def measure(cfg: NoiseConfig) -> dict:
     noisy = _falls_per_minute(env, policy, True, steps, cfg.seed)
     return {"mean_falls_per_robot_minute": mean, "noisy_falls_per_robot_minute": noisy, "noise_std": std,
             "config": asdict(cfg)}  # fmt: skip
+
+
+def cmd_noise(args) -> int:
+    from scheetah.analyse import write_json
+    from scheetah.config import config_from_args
+
+    cfg = config_from_args(NoiseConfig, args, run=args.run, checkpoint=args.checkpoint or "")
+    result = measure(cfg)
+    print(f"noise std: {result['noise_std']}")
+    print(f"mean actions:  {result['mean_falls_per_robot_minute']:.3f} falls per robot-minute")
+    print(f"noisy actions: {result['noisy_falls_per_robot_minute']:.3f} falls per robot-minute")
+    write_json(result, args.json)
+    return 0
+
+
+def add_parser(asub, parser_class) -> None:
+    """``scheetah analyse noise``."""
+    from scheetah.config import add_config_args
+
+    noise = asub.add_parser(
+        "noise",
+        help="falls per robot-minute of a checkpoint in its training env, mean action against its noise",
+        description="The run's training env, every robot at one forward command: falls per robot-minute "
+        "with the checkpoint's mean action and, from the same resets, with its exploration noise. A "
+        "policy that tracks well when evaluated can still hold its curriculum back by falling under its "
+        "own noise (the curriculum scores the noisy training rollouts).",
+    )
+    noise.add_argument("run", help="a training run directory")
+    noise.add_argument("--checkpoint", help="its model_N.pt (default: the newest)")
+    add_config_args(noise, NoiseConfig, skip=("run", "checkpoint"))
+    noise.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
+    noise.set_defaults(func=cmd_noise)
