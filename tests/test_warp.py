@@ -124,6 +124,26 @@ def test_train_two_iterations_on_warp_then_resume_on_mujoco(tmp_path, capsys):
     assert json.loads((run / "config.json").read_text())["env"]["backend"] == "mujoco"
 
 
+def test_torchrun_two_processes_on_warp(tmp_path):
+    """The multi-GPU path (one process per device, gradients averaged), here on the CPU with gloo."""
+    import shutil
+    import subprocess
+
+    torchrun = shutil.which("torchrun", path=os.path.dirname(sys.executable))
+    assert torchrun is not None
+    proc = subprocess.run(
+        [torchrun, "--nproc_per_node=2", "-m", "scheetah.cli", "train", "gallop", "--backend", "warp",
+         "--num-envs", "4", "--iterations", "2", "--log-dir", "runs", "--no-progress",
+         "--set", "ppo.num_steps_per_env=8", "--set", "ppo.hidden_dims=16"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    (run,) = (tmp_path / "runs").iterdir()  # rank 0 alone writes the run directory
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["steps"] == 2 * 4 * 8 * 2  # both processes' robots counted
+    assert json.loads((run / "config.json").read_text())["env"]["backend"] == "warp"
+
+
 @pytest.mark.skipif(torch.cuda.is_available(), reason="a GPU is there")
 def test_a_cuda_device_without_cuda_is_refused(tmp_path, capsys):
     from scheetah.cli import main
