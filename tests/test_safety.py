@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -113,7 +111,7 @@ def test_init_from_rigid_refuses_it(tmp_path, capsys):
     assert "refused" in capsys.readouterr().err and not marker.exists()
 
 
-def test_runner_load_and_the_scripts_refuse_it(run, tmp_path):
+def test_runner_load_and_the_analyses_refuse_it(run, tmp_path):
     from scheetah.envs.locomotion import LocomotionEnv
     from scheetah.train.run import Runner, load_run_config
 
@@ -123,11 +121,10 @@ def test_runner_load_and_the_scripts_refuse_it(run, tmp_path):
     runner = Runner(LocomotionEnv(cfg.env), cfg, log_dir=None)
     with pytest.raises(checkpoint.CheckpointError):
         runner.load(str(evil / "model_9.pt"))  # rsl-rl's own entry point
-    code = f"import pathlib, exploration_noise as m; m.action_std(pathlib.Path({str(evil)!r}))"
-    proc = subprocess.run(
-        [sys.executable, "-c", code], cwd=REPO / "scripts", capture_output=True, text=True, timeout=120
-    )
-    assert proc.returncode != 0 and "refused" in proc.stderr
+    from scheetah.analyse.tracking import action_std
+
+    with pytest.raises(checkpoint.CheckpointError, match="refused"):
+        action_std(evil)  # what scheetah analyse tracking reads
     assert not marker.exists()
 
 

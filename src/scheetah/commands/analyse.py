@@ -11,6 +11,12 @@ import importlib
 
 ANALYSES: dict[str, str] = {
     "noise": "scheetah.analyse.noise",
+    "motors": "scheetah.analyse.motors",
+    "rewards": "scheetah.analyse.rewards",
+    "stance": "scheetah.analyse.stance",
+    "turn": "scheetah.analyse.turn",
+    "offsets": "scheetah.analyse.offsets",
+    "tracking": "scheetah.analyse.tracking",
 }
 """Subcommand name -> the module that implements it."""
 

@@ -47,7 +47,7 @@ def lin_vel_x_error_l1(s: State) -> torch.Tensor:
     ``policies/gallop-spine/README.md``, stage 2 of gallop-rigid's) pays 0.04/s (spine, 6.28 m/s) and
     0.30/s (rigid, 6.65 m/s) and gains about 0.3/s per m/s more: a policy that far short of its
     command is hardly paid to run faster. This penalty pays the same for every m/s gained.
-    ``scripts/motor_limits.py``: given stronger legs the rigid's gallop runs faster, the spine's
+    ``scheetah analyse motors``: given stronger legs the rigid's gallop runs faster, the spine's
     does not: its legs are not pushing at their limits. Used with a negative weight."""
     return (s.command[:, 0] - s.lin_vel_b[:, 0]).abs()
 
@@ -217,7 +217,7 @@ def spine_yaw_bend(
     turn, as in :func:`spine_steering`). In place (v*_x = 0) and on the figure-8's arcs at 2 m/s
     (4 m/s²) it is silent. Why: the turn-spine of stage 8 (``policies/turn-spine/README.md``) with
     its yaw target pushed 0.8 rad into the turn turns 6.3-6.4 rad/s at (1 m/s, 5-8 rad/s) with the
-    front trunk at 0.93 m/s, against 4.4 at 0.79 unbent (scripts/turn_offset.py), but PPO does not
+    front trunk at 0.93 m/s, against 4.4 at 0.79 unbent (``scheetah analyse offsets``), but PPO does not
     find that bend from the unbent policy."""
     theta = s.joint_pos[:, _joint(s, "yaw_spine")]
     w = s.command[:, 2]
@@ -302,7 +302,7 @@ def bank_into_turn(s: State, std: float = 0.25, max_accel: float = 8.0) -> torch
     leans left; v_x ω_z is the measured forward speed times yaw rate, the centripetal acceleration
     of a circle, held to ±``max_accel``. Leaning in moves the stance feet outward of the centre of
     mass, which is what lets the floor push it inward harder before the outer feet carry all of
-    its weight (scripts/turn_grip.py)."""
+    its weight (``scheetah analyse turn``)."""
     accel = (s.lin_vel_b[:, 0] * s.ang_vel_b[:, 2]).clamp(-max_accel, max_accel)
     target = accel / torch.sqrt(accel.square() + 9.81**2)  # sin(atan(a / g))
     return torch.exp(-(s.gravity_b[:, 1] - target).square() / std**2)

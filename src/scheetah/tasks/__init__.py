@@ -127,8 +127,8 @@ def turn(robot: str) -> TaskConfig:
     # on the figure-8's arcs it slows down; at 1 m/s and 5 rad/s it runs 0.6-0.8 m/s).
     rewards["track_lin_vel_xy_fine"] = R.RewardTerm(R.track_lin_vel_xy_exp, 0.0, {"std": 0.3})
     # A crouch (off unless its weight is set): the moving turn is held by the load on the outer
-    # feet, the floor pushing the centre of mass inward at 4.8 m/s² near the static tipping limit
-    # g·w/h of its stance (scripts/turn_grip.py); a lower base raises that limit.
+    # feet, the floor pushing the centre of mass inward at about 4 m/s² under the static tipping
+    # limit g·w/h of its stance (scheetah analyse turn); a lower base raises that limit.
     rewards["base_height_exp"] = R.RewardTerm(R.base_height_exp, 0.0, {"target": 0.30, "std": 0.1})
     # A bank (off unless its weight is set): the same load limit, raised by leaning the trunk into
     # the turn instead of lowering it; at (1, 5) the turn-spine of stage 8 (policies/turn-spine/
