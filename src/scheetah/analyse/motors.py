@@ -34,10 +34,10 @@ shipped policies' armature 0 and 2.5 ms step with the release's spine gains (Kp 
 at 5.45 Hz by its zero crossings; its effective inertia is 0.064 kg·m², so its undamped estimate
 is 7.7 Hz and its damping ratio 0.48 (7.2 Hz with the spec's armature of 0.01 kg·m² added).
 
-Two earlier gallop pairs at an 8 m/s command, 4 robots, measured the same way (their policy folders
-are in git history): A, spine stage 7's 200 of ``policies/gallop-spine/README.md`` and the rigid's
-stage 2 (3,054); B, the pair trained on with every action's noise floored at 0.2 (spine stage 9's
-300, rigid stage 4's 300, commit bb25aa7):
+Two other gallop pairs, stages of the shipped pair's lineage, at an 8 m/s command, 4 robots,
+measured the same way (their policy folders are in git history): A, spine stage 7's 200 of
+``policies/gallop-spine/README.md`` and the rigid's stage 2 (3,054); B, the pair trained on with
+every action's noise floored at 0.2 (spine stage 9's 300, rigid stage 4's 300, commit bb25aa7):
 
     limit raised               A: spine     rigid        | B: spine     rigid
     none                       6.28, 6.27   6.65, 8.29   |    7.04, 7.02   7.45, 8.33

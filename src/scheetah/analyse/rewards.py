@@ -14,13 +14,12 @@ in which it falls (and is reset) counts for no term and is reported as a fall.
 The gallop pair in ``policies/`` (iteration 200 of the spine's 13th stage and of the rigid's 7th)
 at an 8 m/s command (4 robots, ``--vx 8``): spine 7.87 m/s (velocity error 0.24 m/s RMS), tracking
 4.58/s, spine_undulation 2.48/s, upright 1.99/s, 9.57/s in all; rigid 7.89 m/s (0.20 m/s RMS),
-tracking 4.70/s, 7.98/s in all. An earlier pair, spine stage 7 and rigid stage 2
-(``policies/gallop-*/README.md``; their folders are in git history), at the same command: spine
-6.28 m/s, tracking 0.04/s, undulation 2.30/s, feet_air_time 0.04/s, 5.52/s in all; rigid 6.65 m/s,
-tracking 0.30/s, 4.07/s in all. The air-time term (weight 1.2; 0.03/s for the rigid of
+tracking 4.70/s, 7.98/s in all. A pair from the shipped pair's lineage, spine stage 7 and rigid
+stage 2 (``policies/gallop-*/README.md``; their folders are in git history), at the same command:
+spine 6.28 m/s, tracking 0.04/s, undulation 2.30/s, feet_air_time 0.04/s, 5.52/s in all; rigid 6.65
+m/s, tracking 0.30/s, 4.07/s in all. The air-time term (weight 1.2; 0.03/s for the rigid of
 ``policies/``, 0.04/s for both spines) is an event reward multiplied by the policy step, so it is
-worth about a hundredth of what its weight suggests.
-"""
+worth about a hundredth of what its weight suggests. """
 
 from __future__ import annotations
 
