@@ -55,6 +55,7 @@ def test_host_mirrors_match_the_device_memory():
     for sim in (direct, mirrored):
         sim.ctrl[:] = sim.ctrl_range.mean(1)
         sim.expand("geom_friction")[1, :, 0] = 0.3
+        sim.fields_written()
         for _ in range(5):
             sim.step()
         sim.reset(np.array([0]), qvel=np.full(sim.model.nv, 0.1))

@@ -19,7 +19,7 @@ stage 2 (``policies/gallop-*/README.md``; their folders are in git history), at 
 spine 6.28 m/s, tracking 0.04/s, undulation 2.30/s, feet_air_time 0.04/s, 5.52/s in all; rigid 6.65
 m/s, tracking 0.30/s, 4.07/s in all. The air-time term (weight 1.2; 0.03/s for the rigid of
 ``policies/``, 0.04/s for both spines) is an event reward multiplied by the policy step, so it is
-worth about a hundredth of what its weight suggests. """
+worth about a hundredth of what its weight suggests."""
 
 from __future__ import annotations
 

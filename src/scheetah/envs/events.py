@@ -74,6 +74,7 @@ class DomainRandomizer:
             gain[:, :, 4] *= rng.uniform(*r.gain_scale, size=(k, gain.shape[1]))  # kp
             gain[:, :, 6] *= rng.uniform(*r.gain_scale, size=(k, gain.shape[1]))  # kd
             self.fields["actuator_gainprm"][idx] = gain
+        self.sim.fields_written()
 
     def push_interval(self, k: int) -> torch.Tensor:
         """Seconds until each of ``k`` robots' next push."""
@@ -99,7 +100,12 @@ class SpineAssist:
 
     def __init__(self, sim: SimLayout, stiffness: float, iterations: int, spine: list[str]):
         m = sim.model
-        self.start, self.iterations, self.nominal_damping = stiffness, iterations, m.dof_damping
+        self.sim, self.start, self.iterations, self.nominal_damping = (
+            sim,
+            stiffness,
+            iterations,
+            m.dof_damping,
+        )
         self.jnt_stiffness, self.dof_damping = sim.expand("jnt_stiffness"), sim.expand("dof_damping")
         self.jnt = [m.joint(j).id for j in spine]
         self.dof = [int(m.joint(j).dofadr[0]) for j in spine]
@@ -121,4 +127,5 @@ class SpineAssist:
         k = self.start * 0.01**frac if frac < 1 else 0.0
         self.jnt_stiffness[:, self.jnt] = k
         self.dof_damping[:, self.dof] = self.nominal_damping[self.dof] + 0.02 * k
+        self.sim.fields_written()
         self.stiffness = k

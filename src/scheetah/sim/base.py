@@ -93,6 +93,10 @@ class SimLayout:
         self.foot_vel = slice(fv, fv + 12)
         self._failed: np.ndarray | None = None
 
+    def fields_written(self) -> None:
+        """Tell the engine that arrays from ``expand`` were written (C MuJoCo's are live views: a
+        no-op; MuJoCo Warp uploads them before its next launch)."""
+
     def warning_counts(self) -> np.ndarray:
         """Total engine warnings raised so far by each robot, ``(num_envs,)``."""
         return np.zeros(self.num_envs, dtype=np.int64)
