@@ -28,6 +28,25 @@ def test_bullet_motor_follows_the_torque_speed_line(zero_policy):  # noqa: F811
     robot.close()
 
 
+def test_a_flying_robot_keeps_its_momentum(zero_policy):  # noqa: F811
+    """No drag but the floor's: in free fall without gravity a thrown robot keeps its speed (with
+    Bullet's default link damping, 0.04 linear, it would lose (0.04 + 0.04 * 5) * 5 = 1.2 m/s in
+    the first second)."""
+    from scheetah.eval.bullet import BulletRobot
+
+    robot = BulletRobot(Policy(zero_policy))
+    robot.reset(height=5.0)
+    p, c = robot.p, robot.client
+    p.setGravity(0, 0, 0, physicsClientId=c)
+    p.resetBaseVelocity(robot.body, [5.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=c)
+    for _ in range(int(round(1.0 / robot.dt))):
+        p.stepSimulation(physicsClientId=c)  # no motor torques: the joints swing free
+    _, _, lin, _ = robot.base()
+    robot.close()
+    # the base may trade a little speed with the swinging limbs, the whole robot none
+    assert lin[0] == pytest.approx(5.0, abs=0.1)
+
+
 def test_bullet_robot_stands_on_the_zero_policy(zero_policy):  # noqa: F811
     from scheetah.eval.bullet import run
 

@@ -75,7 +75,14 @@ class BulletRobot:
         self.link["trunk_front"] = -1
         self.idx = [by_joint[name] for name in self.names]
         for i in range(-1, n):
-            pybullet.changeDynamics(self.body, i, lateralFriction=spec.FRICTION, physicsClientId=c)
+            # Bullet's multibodies carry a default drag on every link (linear and angular damping
+            # 0.04: a force m·v·(0.04 + 0.04·|v|), 58 N on the 19.7 kg robot at 8 m/s) that the
+            # MuJoCo model has no counterpart for: with it the shipped gallop-spine ran 5.32 m/s at
+            # an 8 m/s command, without it 7.00 (1 trial, the last 3 s).
+            pybullet.changeDynamics(
+                self.body, i, lateralFriction=spec.FRICTION, linearDamping=0.0, angularDamping=0.0,
+                physicsClientId=c,
+            )  # fmt: skip
         pybullet.setJointMotorControlArray(
             self.body, self.idx, pybullet.VELOCITY_CONTROL, forces=[0.0] * len(self.idx), physicsClientId=c
         )
