@@ -28,6 +28,19 @@ def test_bullet_motor_follows_the_torque_speed_line(zero_policy):  # noqa: F811
     robot.close()
 
 
+def test_targets_are_clamped_as_mujoco_clamps_them(zero_policy):  # noqa: F811
+    from scheetah.eval.bullet import BulletRobot
+
+    robot = BulletRobot(Policy(zero_policy))
+    robot.reset()
+    seen = []
+    robot.torques = lambda target: seen.append(target) or np.zeros(len(target))
+    robot.step(np.full(len(robot.names), 100.0))  # every target far past its joint's range
+    clamp = np.array(json.loads((zero_policy / "policy.json").read_text())["target_clamp"])
+    np.testing.assert_array_equal(seen[0], clamp[:, 1])
+    robot.close()
+
+
 def test_a_flying_robot_keeps_its_momentum(zero_policy):  # noqa: F811
     """No drag but the floor's: in free fall without gravity a thrown robot keeps its speed (with
     Bullet's default link damping, 0.04 linear, it would lose (0.04 + 0.04 * 5) * 5 = 1.2 m/s in

@@ -44,6 +44,9 @@ class BulletRobot:
         self.default = np.array(d["default_joint_pos"])
         self.scale = np.array(d["action_scale"])
         self.clip = float(d["action_clip"])
+        # the clamp MuJoCo applies to the targets (its ctrlrange); a file without one: none
+        clamp = d.get("target_clamp")
+        self.target_lo, self.target_hi = np.array(clamp, dtype=float).T if clamp else (-np.inf, np.inf)
         motors = d["motors"]
         spine = np.array([n.endswith("_spine") for n in self.names])
         spine_motor = motors.get("spine", motors["legs"])  # the rigid twin lists only its leg motors
@@ -147,7 +150,7 @@ class BulletRobot:
     def step(self, action: np.ndarray) -> np.ndarray:
         """One control step; returns the foot contacts of each physics step, (decimation, 4)."""
         self.action = np.clip(action, -self.clip, self.clip)
-        target = self.default + self.scale * self.action
+        target = np.clip(self.default + self.scale * self.action, self.target_lo, self.target_hi)
         contacts = np.zeros((self.decimation, 4), dtype=bool)
         for k in range(self.decimation):
             self.p.setJointMotorControlArray(
