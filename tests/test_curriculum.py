@@ -129,3 +129,44 @@ def test_random_episode_start_spreads_the_ends_and_leaves_the_cut_episodes_unsco
     assert ends[:10] == [int((lengths == 9 - k).sum()) for k in range(10)]  # spread, one group a step
     assert fractions[:10] == [0.1] * 10  # the cut episodes: not scored
     assert fractions[10] == 0.2  # the first whole episodes (begun at step 1) end at step 11: grow
+
+
+def test_evaluators_alone_are_scored():
+    """``curriculum_evaluators``: a quarter of 8 robots (the last 2) act on the mean and alone are
+    scored: after every robot's segment ends, 2 segments count for each range."""
+    from scheetah.mdp.commands import CommandConfig
+    from scheetah.mdp.curriculum import CurriculumScorer
+
+    cfg = CommandConfig(curriculum=True, curriculum_evaluators=0.25)
+    scorer = CurriculumScorer(cfg, 8, episode_length_s=20.0, dt=0.02)
+    assert scorer.evaluators.tolist() == [False] * 6 + [True] * 2
+    ids, sums = (
+        torch.arange(8),
+        {"track_lin_vel_xy_exp": torch.zeros(8), "track_ang_vel_z_exp": torch.zeros(8)},
+    )
+    scorer.open(ids, torch.zeros(8), sums)
+    scorer.close(ids, torch.full((8,), 10.0), sums, {"track_lin_vel_xy_exp": 1.0, "track_ang_vel_z_exp": 1.0})
+    assert scorer.counts == {"lin": 2, "ang": 2}
+    assert not CurriculumScorer(CommandConfig(), 8, 20.0, 0.02).evaluators.any()  # off by default
+
+
+def test_evaluators_act_on_the_mean_and_store_its_log_prob():
+    import math
+
+    from scheetah.tasks import make_task
+    from scheetah.train.run import Runner
+
+    cfg = make_task("gallop", "rigid")
+    cfg.env.num_envs, cfg.env.threads, cfg.env.commands.curriculum_evaluators = 8, 1, 0.25
+    cfg.ppo.hidden_dims, cfg.ppo.num_steps_per_env = (16,), 8
+    env = LocomotionEnv(cfg.env)
+    runner = Runner(env, cfg, log_dir=None)
+    obs = env.get_observations()
+    actions = runner.alg.act(obs)
+    mean = runner.alg.actor(obs)  # rsl-rl's deterministic output: the mean
+    torch.testing.assert_close(actions[6:], mean[6:])
+    assert (actions[:6] - mean[:6]).abs().min(dim=1).values.gt(0).all()  # the others drew noise
+    std = runner.alg.actor.output_std[6:]
+    at_mean = -(std.log() + 0.5 * math.log(2 * math.pi)).sum(dim=1)  # a Gaussian's log-density at its mean
+    torch.testing.assert_close(runner.alg.transition.actions_log_prob[6:], at_mean)
+    runner.learn(2)  # trains on

@@ -80,7 +80,7 @@ class LocomotionEnv(VecEnv):
         self.yaw_accel = torch.zeros(n)
         self.yaw_start = torch.zeros(n)
         self.scorer = CurriculumScorer(cfg.commands, n, cfg.episode_length_s, self.dt)
-        self.curriculum = self.scorer.state
+        self.curriculum, self.evaluators = self.scorer.state, self.scorer.evaluators
         self.feet = FootTimers.zeros(n, debounce=cfg.contact_debounce_steps)
         # a zero-weight term adds nothing; skip it in the step (config.json still lists it)
         self.reward_terms = {k: t for k, t in cfg.rewards.items() if t.weight != 0.0}

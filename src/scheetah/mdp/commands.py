@@ -31,6 +31,7 @@ class CommandConfig(C.Checked):
         "curriculum_score": C.one_of("episode", "segment"),
         "lin_threshold": C.between(0, 1),
         "ang_threshold": C.between(0, 1),
+        "curriculum_evaluators": C.between(0, 1),
     }
 
     lin_vel_x: tuple[float, float] = (-1.0, 1.0)
@@ -73,6 +74,11 @@ class CommandConfig(C.Checked):
     episode's end cuts it; a fall still loses the rest of its segment). With fresh scores a growth
     step waits for one whole episode (20 s: 42 iterations of 24 steps) under ``episode`` and for one
     segment (10 s) under ``segment``."""
+    curriculum_evaluators: float = 0.0
+    """Share of the robots (the last of the batch) that act on the policy's mean action in training
+    rollouts, without exploration noise; above 0 the curriculum scores their segments alone, so
+    the ranges grow with what the policy can do rather than with what its noise lets it do. Their
+    transitions still enter PPO's batch (at the mean, they pull the noise down a little)."""
     lin_threshold: float = 0.8
     """Linear range grows while the mean episodic linear tracking reward exceeds this share of its
     maximum."""

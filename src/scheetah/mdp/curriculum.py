@@ -32,6 +32,11 @@ class CurriculumScorer:
         self.start_epoch = {k: torch.zeros(num_envs, dtype=torch.long) for k in ("lin", "ang")}
         self.t0 = torch.zeros(num_envs)
         self.base = {k: torch.zeros(num_envs) for k in ("lin", "ang")}
+        share = cfg.curriculum_evaluators
+        k = max(1, round(share * num_envs)) if share > 0 else 0
+        self.evaluators = torch.zeros(num_envs, dtype=torch.bool)
+        """Robots that act on the mean action and alone are scored (``curriculum_evaluators``)."""
+        self.evaluators[num_envs - k :] = True
 
     def open(self, ids: torch.Tensor, now: torch.Tensor, episode_sums: dict[str, torch.Tensor]) -> None:
         """Start the segments of robots ``ids`` whose targets were just drawn, at times ``now``."""
@@ -63,6 +68,8 @@ class CurriculumScorer:
             scored = torch.ones(len(ids), dtype=torch.bool)
             if c.curriculum_fresh_scores:  # only targets drawn under the current range
                 scored = self.start_epoch[key][ids] == self.epoch[key]
+            if c.curriculum_evaluators > 0:
+                scored = scored & self.evaluators[ids]
             weight = weights.get(term, 0.0)
             if weight:
                 gained = episode_sums[term][ids] - self.base[key][ids]

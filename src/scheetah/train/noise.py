@@ -52,3 +52,20 @@ def cap_noise(runner: OnPolicyRunner, cap: float) -> None:
         return out
 
     runner.alg.update = capped_update  # type: ignore[method-assign]
+
+
+def act_on_the_mean(runner: OnPolicyRunner, rows: torch.Tensor) -> None:
+    """Robots ``rows`` (a boolean mask) act on the policy's mean action in training rollouts: the
+    curriculum's evaluators (``commands.curriculum_evaluators``). Their stored log-probabilities are
+    those of the actions they took, so PPO's ratios stay consistent."""
+    alg = runner.alg
+    act = alg.act
+    rows = rows.to(runner.device)
+
+    def act_with_evaluators(obs):
+        actions = act(obs)  # the same tensor as the stored transition's actions
+        actions[rows] = alg.actor.output_mean[rows].detach()
+        alg.transition.actions_log_prob = alg.actor.get_output_log_prob(actions).detach()
+        return actions
+
+    alg.act = act_with_evaluators

@@ -37,7 +37,7 @@ from scheetah.train.export import (  # noqa: F401 - also importable from here
     policy_description,
     solver_options,
 )
-from scheetah.train.noise import cap_noise, floor_noise
+from scheetah.train.noise import act_on_the_mean, cap_noise, floor_noise
 from scheetah.train.ppo import train_cfg
 
 
@@ -82,6 +82,8 @@ class Runner(OnPolicyRunner):
             floor_noise(self, cfg.ppo)
         if cfg.ppo.max_noise_std > 0:
             cap_noise(self, cfg.ppo.max_noise_std)
+        if cfg.env.commands.curriculum_evaluators > 0:
+            act_on_the_mean(self, env.evaluators)
 
     def _configure_multi_gpu(self) -> None:
         if self.device == "cpu":
