@@ -86,13 +86,14 @@ def train_config(args: argparse.Namespace):
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    from scheetah.checks import writable_dir
     from scheetah.commands import recipes
+
+    if args.list_recipes:  # before torch and rsl-rl are imported: a listing takes a second
+        return recipes.list_recipes()
+    from scheetah.checks import writable_dir
     from scheetah.train.folders import new_run_dir, record
     from scheetah.train.run import config_to_dict, train
 
-    if args.list_recipes:
-        return recipes.list_recipes()
     if args.recipe or (args.resume and (Path(args.resume) / "recipe.json").is_file()):
         if args.task:
             raise UserError(f"give TASK or --recipe, not both (a recipe names its tasks: {args.task})")
