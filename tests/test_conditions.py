@@ -135,3 +135,20 @@ def test_the_conditions_curriculum_scales_them_with_the_forward_range():
     share = grown.jumping.float().mean().item()
     assert share == pytest.approx(0.25, abs=4 * math.sqrt(0.25 * 0.75 / n))
     assert full.jumping.float().mean().item() == pytest.approx(0.5, abs=4 * math.sqrt(0.25 / n))
+
+
+def test_friction_curriculum_brings_the_slippery_floors_last():
+    """``friction_curriculum``: at half the forward range, floors are drawn from [0.6, 1.0] (the low
+    end 1.0 - (1.0 - 0.2) * 0.5); at the full range, and with the option off, from [0.2, 1.0]."""
+    def floors(curriculum: bool, fraction: float) -> np.ndarray:
+        rand = DomainRandConfig.off()
+        rand.friction, rand.friction_range, rand.friction_curriculum = True, (0.2, 1.0), curriculum
+        env = LocomotionEnv(EnvConfig(num_envs=256, threads=1, randomization=rand))
+        env.curriculum.lin_fraction = fraction
+        env.events.randomize(torch.arange(256))
+        return env.friction.numpy()
+
+    half = floors(True, 0.5)
+    assert half.min() >= 0.6 - 1e-6 and half.max() <= 1.0 and half.min() < 0.62  # uniform: one lands near 0.6
+    for full in (floors(True, 1.0), floors(False, 0.5)):
+        assert full.min() < 0.22 and full.max() > 0.98

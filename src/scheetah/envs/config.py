@@ -38,6 +38,12 @@ class DomainRandConfig(C.Checked):
     """Randomise the foot-floor friction coefficient at every reset."""
     friction_range: tuple[float, float] = (0.3, 1.0)
     """Range of the sliding friction coefficient."""
+    friction_curriculum: bool = False
+    """Grow the slippery floors with the forward command's curriculum: the range's low end is
+    drawn from ``hi - (hi - lo) * f``, f the forward range's fraction, so the slipperiest floors
+    come last. A gallop of the spine robot at a 3.2 m/s curriculum fell in 5 of 8 trials on
+    friction 0.2, none under 40 ms of latency, on 4 cm bumps or on a command step
+    (``scheetah eval robust``, docs/training.md)."""
     base_mass: bool = True
     """Add a payload to the base (front trunk) at every reset."""
     base_mass_range: tuple[float, float] = (-1.0, 3.0)

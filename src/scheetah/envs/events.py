@@ -18,9 +18,12 @@ class DomainRandomizer:
     """Per-robot physics drawn at every reset (``randomize``) and pushes now and then (``push``)."""
 
     def __init__(
-        self, sim: SimLayout, cfg: DomainRandConfig, np_rng: np.random.Generator, generator: torch.Generator
-    ):
+        self, sim: SimLayout, cfg: DomainRandConfig, np_rng: np.random.Generator, generator: torch.Generator,
+        curriculum=None,
+    ):  # fmt: skip
         self.sim, self.cfg, self.np_rng, self.generator = sim, cfg, np_rng, generator
+        self.curriculum = curriculum
+        """The env's ``Curriculum`` (its ``lin_fraction`` scales ``friction_curriculum``)."""
         n = sim.num_envs
         self.friction = torch.full((n,), spec.FRICTION)
         """Each robot's foot-floor friction coefficient now."""
@@ -45,7 +48,10 @@ class DomainRandomizer:
         r, rng, idx = self.cfg, self.np_rng, ids.numpy()
         k = len(idx)
         if r.friction:
-            mu = rng.uniform(*r.friction_range, size=k)
+            lo, hi = r.friction_range
+            if r.friction_curriculum and self.curriculum is not None:
+                lo = hi - (hi - lo) * self.curriculum.lin_fraction
+            mu = rng.uniform(lo, hi, size=k)
             self.fields["geom_friction"][idx, :, 0] = mu[:, None]  # robot and floor: the contact's max
             self.friction[ids] = torch.from_numpy(mu).float()
         if "body_mass" in self.fields:

@@ -91,9 +91,11 @@ class LocomotionEnv(VecEnv):
         self._ctrl64 = np.zeros((n, a))
         self._gravity = torch.tensor([0.0, 0.0, -1.0]).expand(n, 3)
         self._last_joint_vel = torch.zeros(n, a)
-        self.events = DomainRandomizer(self.sim, cfg.randomization, self.np_rng, self.generator)
+        self.events = DomainRandomizer(
+            self.sim, cfg.randomization, self.np_rng, self.generator, self.curriculum
+        )
         self.friction = self.events.friction
-        self._init_spine_assist()
+        self._assist = SpineAssist.of(self.sim, self.cfg)
         r = cfg.randomization
         self.delay = ActionDelay(n, a, r.latency_steps, self.generator) if r.latency else None
         self.bumps = BumpField(n, r.bump_count, r.bump_height, self.np_rng) if r.bumps else None
@@ -384,9 +386,6 @@ class LocomotionEnv(VecEnv):
         log["Metrics/diverged_total"] = self.diverged_total
 
     # -- training aid ---------------------------------------------------------------------------
-
-    def _init_spine_assist(self) -> None:
-        self._assist = SpineAssist.of(self.sim, self.cfg)
 
     @property
     def spine_assist(self) -> float:
