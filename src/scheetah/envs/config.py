@@ -216,7 +216,7 @@ class EnvConfig(C.Checked):
     """Hip (abduction) target per unit action, rad (the release's 0.125; thigh, calf and spine keep
     ``spec.ACTION_SCALE``). Exported in policy.json, which every evaluation reads it from. Turn
     policies trained at 0.125 and run at 0.25 with no retraining turned 6.49 (spine) rad/s in place
-    against 5.52–5.79 at 0.125 (``training/README.md``)."""
+    against 5.52–5.79 at 0.125 (docs/training.md, turn settings)."""
     commands: CommandConfig = field(default_factory=CommandConfig)
     randomization: DomainRandConfig = field(default_factory=DomainRandConfig)
     rewards: dict = field(default_factory=default_rewards)
