@@ -1,9 +1,12 @@
 """Analyses behind ``scheetah analyse``: each module one measurement, with its config and
-``add_parser`` (registered in ``scheetah.commands.analyse.ANALYSES``)."""
+``add_parser`` (registered in ``scheetah.commands.analyse.ANALYSES``); what their commands share
+is here."""
 
 from __future__ import annotations
 
+import argparse
 import json
+from collections.abc import Callable
 
 
 def write_json(result: dict, path: str | None) -> None:
@@ -12,3 +15,35 @@ def write_json(result: dict, path: str | None) -> None:
         from scheetah.checks import writable_file
 
         writable_file(path, "--json").write_text(json.dumps(result, indent=2, default=str))
+
+
+def measured(cls: type, measure: Callable, args: argparse.Namespace, **overrides) -> tuple:
+    """``(cfg, measure(cfg))``: the config built from the command line (``overrides`` on top), the
+    ``--json`` file checked before the work, a policy that cannot be read a one-line error."""
+    from scheetah.checks import writable_file
+    from scheetah.config import config_from_args
+    from scheetah.errors import UserError
+    from scheetah.policy import PolicyError
+
+    cfg = config_from_args(cls, args, **overrides)
+    if getattr(args, "json", None):
+        writable_file(args.json, "--json")  # before the rollouts, which take a while
+    try:
+        return cfg, measure(cfg)
+    except PolicyError as exc:
+        raise UserError(str(exc)) from None
+
+
+def add_analysis(asub, name: str, cls: type, func: Callable, help: str, description: str,
+                 positional: str = "policy", positional_help: str = "a policy folder or a run directory",
+                 **positional_kw) -> argparse.ArgumentParser:  # fmt: skip
+    """The subcommand ``name``: its positional argument, one option per field of ``cls`` and
+    ``--json FILE``, run by ``func``."""
+    from scheetah.config import add_config_args
+
+    parser = asub.add_parser(name, help=help, description=description)
+    parser.add_argument(positional, help=positional_help, **positional_kw)
+    add_config_args(parser, cls, skip=(positional,))
+    parser.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
+    parser.set_defaults(func=func)
+    return parser

@@ -330,19 +330,9 @@ def _lines(result: dict) -> list[str]:
 
 
 def cmd_motors(args) -> int:
-    from scheetah.analyse import write_json
-    from scheetah.checks import writable_file
-    from scheetah.config import config_from_args
-    from scheetah.errors import UserError
-    from scheetah.policy import PolicyError
+    from scheetah.analyse import measured, write_json
 
-    cfg = config_from_args(MotorsConfig, args)
-    if args.json:
-        writable_file(args.json, "--json")  # before the rollouts, which take a while
-    try:
-        result = measure(cfg)
-    except PolicyError as exc:
-        raise UserError(str(exc)) from None
+    _, result = measured(MotorsConfig, measure, args)
     print("\n".join(_lines(result)))
     write_json(result, args.json)
     return 0
@@ -350,18 +340,15 @@ def cmd_motors(args) -> int:
 
 def add_parser(asub, parser_class) -> None:
     """``scheetah analyse motors``."""
-    from scheetah.config import add_config_args
+    from scheetah.analyse import add_analysis
 
-    motors = asub.add_parser(
-        "motors",
+    add_analysis(
+        asub, "motors", MotorsConfig, cmd_motors,
         help="which motor limit holds a policy back: its speed with one motor limit raised at a time",
         description="Drives a policy at a forward command as eval speed does with the motors as "
         "specified, then with the spine motors' stall torque, the leg motors' no-load speed and the leg "
         "motors' stall torque raised one at a time, and prints the speed and stride frequency at the end "
         "of the hold. A limit whose raising speeds the robot up is one the policy runs into. --power adds "
         "each joint group's load, --mode the free-floating pitch-spine mode.",
-    )
-    motors.add_argument("policy", help="a policy folder (policies/gallop-spine) or a run directory")
-    add_config_args(motors, MotorsConfig, skip=("policy",))
-    motors.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
-    motors.set_defaults(func=cmd_motors)
+        positional_help="a policy folder (policies/gallop-spine) or a run directory",
+    )  # fmt: skip

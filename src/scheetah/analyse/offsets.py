@@ -226,23 +226,20 @@ def cmd_offsets(args) -> int:
 
 def add_parser(asub, parser_class) -> None:
     """``scheetah analyse offsets``."""
-    from scheetah.config import add_config_args
+    from scheetah.analyse import add_analysis
 
-    offsets = asub.add_parser(
-        "offsets",
+    offsets = add_analysis(
+        asub, "offsets", OffsetsConfig, cmd_offsets,
         help="a turn with fixed offsets added to joints' targets: yaw rate, forward speed and v·ω",
         description="Drives a turn policy at one command (eval turn's ramp and hold) once per offset "
         "set, each offset (rad) added to its joint's target at every control step, and prints the mean "
         "yaw rate, forward speed and their product over the last window_s: what a joint would do for "
         "the turn if the policy used it more. A set is 0 (the policy as it is) or JOINT=RAD[,JOINT=RAD].",
-    )
-    offsets.add_argument("policy", help="a policy folder or run directory")
+    )  # fmt: skip
     offsets.add_argument(
         "sets", nargs="*", metavar="JOINT=RAD", help="offset sets, each JOINT=RAD[,JOINT=RAD...] or 0 (none)"
     )
-    add_config_args(offsets, OffsetsConfig, skip=("policy",))
-    offsets.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
-    offsets.set_defaults(func=cmd_offsets, offsets=None)  # None: not given, so sets may be arguments
+    offsets.set_defaults(offsets=None)  # None: not given, so sets may be arguments
     _gather_sets(offsets)
 
 

@@ -151,19 +151,9 @@ def _lines(result: dict, shown: float = 0.005) -> list[str]:
 
 
 def cmd_rewards(args) -> int:
-    from scheetah.analyse import write_json
-    from scheetah.checks import writable_file
-    from scheetah.config import config_from_args
-    from scheetah.errors import UserError
-    from scheetah.policy import PolicyError
+    from scheetah.analyse import measured, write_json
 
-    cfg = config_from_args(RewardsConfig, args)
-    if args.json:
-        writable_file(args.json, "--json")  # before the rollouts, which take a while
-    try:
-        result = measure(cfg)
-    except PolicyError as exc:
-        raise UserError(str(exc)) from None
+    _, result = measured(RewardsConfig, measure, args)
     print("\n".join(_lines(result)))
     write_json(result, args.json)
     return 0
@@ -171,17 +161,14 @@ def cmd_rewards(args) -> int:
 
 def add_parser(asub, parser_class) -> None:
     """``scheetah analyse rewards``."""
-    from scheetah.config import add_config_args
+    from scheetah.analyse import add_analysis
 
-    rewards = asub.add_parser(
-        "rewards",
+    add_analysis(
+        asub, "rewards", RewardsConfig, cmd_rewards,
         help="what a policy is paid for at fixed forward commands: each reward term per second",
         description="Drives a policy at each forward command as eval speed does, scored with the reward "
         "terms and weights of the run that trained it (the folder's config.json), and prints each term's "
         "reward per second over the end of the hold (the unit of Episode_Reward/<term> in TensorBoard), "
         "with the total, the speed and the velocity error the tracking kernel scores.",
-    )
-    rewards.add_argument("policy", help="a policy folder with its run's config.json, or a run directory")
-    add_config_args(rewards, RewardsConfig, skip=("policy",))
-    rewards.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
-    rewards.set_defaults(func=cmd_rewards)
+        positional_help="a policy folder with its run's config.json, or a run directory",
+    )  # fmt: skip

@@ -154,16 +154,9 @@ def measure(cfg: StanceConfig) -> dict:
 
 
 def cmd_stance(args: argparse.Namespace) -> int:
-    from scheetah.analyse import write_json
-    from scheetah.config import config_from_args
-    from scheetah.errors import UserError
-    from scheetah.policy import PolicyError
+    from scheetah.analyse import measured, write_json
 
-    cfg = config_from_args(StanceConfig, args, policy=args.policy)
-    try:
-        result = measure(cfg)
-    except PolicyError as exc:
-        raise UserError(str(exc)) from None
+    cfg, result = measured(StanceConfig, measure, args, policy=args.policy)
     print(f"{cfg.policy} at {cfg.vx:g} m/s, {cfg.trials} robots, last {cfg.window_s:g} s; "
           "means over stance samples (m/s)")  # fmt: skip
     for leg, row in result["legs"].items():
@@ -181,18 +174,15 @@ def cmd_stance(args: argparse.Namespace) -> int:
 
 def add_parser(asub, parser_class) -> None:
     """``scheetah analyse stance``."""
-    from scheetah.config import add_config_args
+    from scheetah.analyse import add_analysis
 
-    stance = asub.add_parser(
-        "stance",
+    add_analysis(
+        asub, "stance", StanceConfig, cmd_stance,
         help="who carries a gallop's centre of mass over a planted foot: leg joints, spine, trunk",
         description="Drives a gallop policy at a forward command (the eval speed ramp, no "
         "randomisation) and, at every control step of the window where a foot is down, splits that "
         "foot's forward velocity J q̇ by joint: CoM = legs + spine - trunk + slip, where legs and spine "
         "are how fast those joints sweep the foot backward, trunk the free joint's part less the CoM's "
         "speed, slip the foot's own speed. Prints each leg's means over its stance samples.",
-    )
-    stance.add_argument("policy", help="a gallop policy folder (policy.onnx + policy.json) or run directory")
-    add_config_args(stance, StanceConfig, skip=("policy",))
-    stance.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
-    stance.set_defaults(func=cmd_stance)
+        positional_help="a gallop policy folder (policy.onnx + policy.json) or run directory",
+    )  # fmt: skip

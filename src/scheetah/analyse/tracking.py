@@ -236,17 +236,15 @@ def cmd_tracking(args) -> int:
 
 def add_parser(asub, parser_class) -> None:
     """``scheetah analyse tracking``."""
-    from scheetah.config import add_config_args
+    from scheetah.analyse import add_analysis
 
-    tracking = asub.add_parser(
-        "tracking",
+    add_analysis(
+        asub, "tracking", TrackingConfig, cmd_tracking,
         help="what the training's action noise costs a policy's yaw tracking, deterministic against noisy",
         description="Drives each policy at one command twice from the same resets, with its mean action "
         "and with its checkpoint's Gaussian action noise (clamped into its run's noise floors and cap, as "
         "training samples it), and prints the yaw-tracking reward exp(-(w*-w)^2/0.8^2), the yaw rate's "
         "mean, spread and jitter after settle_s: the curriculum scores the noisy training rollouts.",
-    )
-    tracking.add_argument("policies", nargs="+", help="policy folders or run directories (with a model_*.pt)")
-    add_config_args(tracking, TrackingConfig, skip=("policies",))
-    tracking.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
-    tracking.set_defaults(func=cmd_tracking)
+        positional="policies", nargs="+",
+        positional_help="policy folders or run directories (with a model_*.pt)",
+    )  # fmt: skip

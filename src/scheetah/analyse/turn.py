@@ -317,16 +317,9 @@ def _print(cfg: TurnAnalysisConfig, result: dict) -> None:
 
 
 def cmd_turn(args: argparse.Namespace) -> int:
-    from scheetah.analyse import write_json
-    from scheetah.config import config_from_args
-    from scheetah.errors import UserError
-    from scheetah.policy import PolicyError
+    from scheetah.analyse import measured, write_json
 
-    cfg = config_from_args(TurnAnalysisConfig, args, policy=args.policy)
-    try:
-        result = measure(cfg)
-    except PolicyError as exc:
-        raise UserError(str(exc)) from None
+    cfg, result = measured(TurnAnalysisConfig, measure, args, policy=args.policy)
     _print(cfg, result)
     write_json(result, args.json)
     return 0
@@ -334,10 +327,10 @@ def cmd_turn(args: argparse.Namespace) -> int:
 
 def add_parser(asub, parser_class) -> None:
     """``scheetah analyse turn``."""
-    from scheetah.config import add_config_args
+    from scheetah.analyse import add_analysis
 
-    turn = asub.add_parser(
-        "turn",
+    add_analysis(
+        asub, "turn", TurnAnalysisConfig, cmd_turn,
         help="what holds a steady turn back: ground forces and friction use, centre-of-mass balance",
         description="Drives a policy at a fixed (v_x, ω_z) command (the eval turn ramp, no "
         "randomisation) and, over the window: the floor's push toward the turn's centre per kg (from "
@@ -346,8 +339,4 @@ def add_parser(asub, parser_class) -> None:
         "friction cone); and from the states the centre of mass's inward acceleration against the "
         "static tipping limit g·d/h of its outermost stance foot (a load-limited one reaches that "
         "limit with friction to spare).",
-    )
-    turn.add_argument("policy", help="a policy folder (policy.onnx + policy.json) or run directory")
-    add_config_args(turn, TurnAnalysisConfig, skip=("policy",))
-    turn.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
-    turn.set_defaults(func=cmd_turn)
+    )  # fmt: skip
