@@ -1,6 +1,7 @@
 """The MuJoCo Warp backend on Warp's CPU device: the same env above it, policies that carry over.
 
-The GPU runs the same code, with the host mirrors that ``mirror=True`` exercises here.
+The GPU runs the same code, with the host mirrors that ``mirror=True`` exercises here. On a machine
+with one, ``SCHEETAH_TEST_DEVICE=cuda`` runs these tests' physics there (``scripts/gpu_check.sh``).
 """
 
 from __future__ import annotations
@@ -23,15 +24,19 @@ else:
 
 from scheetah.sim.warp import SimulationOverflow, WarpSim  # noqa: E402
 
+DEVICE = os.environ.get("SCHEETAH_TEST_DEVICE", "cpu")
+"""Where the warp backend simulates in these tests (the networks stay on the CPU)."""
+
 
 def _env(backend: str, n: int = 3, **kw):
     from scheetah.envs.locomotion import LocomotionEnv
 
-    return LocomotionEnv(EnvConfig(num_envs=n, threads=1, backend=backend, **kw))
+    device = DEVICE if backend == "warp" else "cpu"
+    return LocomotionEnv(EnvConfig(num_envs=n, threads=1, backend=backend, device=device, **kw))
 
 
 def test_steps_and_resets_by_mask():
-    sim = WarpSim("spine", 3)
+    sim = WarpSim("spine", 3, device=DEVICE)
     home = sim.model.key_qpos[sim.home]
     for _ in range(10):
         rec = sim.step()
@@ -50,7 +55,7 @@ def test_steps_and_resets_by_mask():
 
 def test_host_mirrors_match_the_device_memory():
     """The GPU's path (pinned copies each step) gives what the CPU's shared memory gives."""
-    direct, mirrored = WarpSim("spine", 2), WarpSim("spine", 2, mirror=True)
+    direct, mirrored = WarpSim("spine", 2, device=DEVICE), WarpSim("spine", 2, device=DEVICE, mirror=True)
     recs = []
     for sim in (direct, mirrored):
         sim.ctrl[:] = sim.ctrl_range.mean(1)
@@ -66,7 +71,7 @@ def test_host_mirrors_match_the_device_memory():
 
 
 def test_an_overflow_is_an_error_not_a_silent_drop():
-    sim = WarpSim("spine", 2, nconmax=1)  # four feet on the floor need four contacts each
+    sim = WarpSim("spine", 2, device=DEVICE, nconmax=1)  # four feet on the floor need four contacts each
     with pytest.raises(SimulationOverflow, match="NCONMAX"):
         for _ in range(10):
             sim.step()
@@ -104,7 +109,10 @@ def test_the_shipped_gallop_carries_over_to_warp(tmp_path):
 
     speed = {}
     for backend in ("mujoco", "warp"):
-        cfg = TrackConfig(backend=backend, vx=3.0, robots=2, seconds=4.0, out=str(tmp_path / backend))
+        device = DEVICE if backend == "warp" else "cpu"
+        cfg = TrackConfig(
+            backend=backend, device=device, vx=3.0, robots=2, seconds=4.0, out=str(tmp_path / backend)
+        )
         result = evaluate(cfg)
         assert result["falls"] == 0, backend
         speed[backend] = result["mean_vx"]
@@ -114,7 +122,8 @@ def test_the_shipped_gallop_carries_over_to_warp(tmp_path):
 def test_train_two_iterations_on_warp_then_resume_on_mujoco(tmp_path, capsys):
     from scheetah.cli import main
 
-    args = ["train", "gallop", "--backend", "warp", "--num-envs", "8", "--iterations", "2", "--log-dir"]
+    args = ["train", "gallop", "--backend", "warp", "--set", f"env.device={DEVICE}", "--num-envs", "8",
+            "--iterations", "2", "--log-dir"]  # fmt: skip
     assert main([*args, str(tmp_path), "--no-progress"]) == 0
     (run,) = [p for p in tmp_path.iterdir() if p.is_dir()]
     assert (run / "model_1.pt").is_file()  # iterations 0 and 1
@@ -134,7 +143,8 @@ def test_torchrun_two_processes_on_warp(tmp_path):
     assert torchrun is not None
     proc = subprocess.run(
         [torchrun, "--nproc_per_node=2", "-m", "scheetah.cli", "train", "gallop", "--backend", "warp",
-         "--num-envs", "4", "--iterations", "2", "--log-dir", "runs", "--no-progress",
+         "--set", f"env.device={DEVICE}", "--num-envs", "4", "--iterations", "2", "--log-dir", "runs",
+         "--no-progress",
          "--set", "ppo.num_steps_per_env=8", "--set", "ppo.hidden_dims=16"],
         cwd=tmp_path, capture_output=True, text=True, timeout=600,
     )  # fmt: skip
@@ -165,3 +175,14 @@ def test_bad_backend_input_is_one_line(monkeypatch):
     monkeypatch.setitem(sys.modules, "mujoco_warp", None)
     with pytest.raises(InputError, match=r"scheetah\[gpu\]"):
         base.create("warp", "cpu", "spine", 1)
+
+
+def test_the_gpu_check_script_runs_these_tests_and_the_bench():
+    import subprocess
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "gpu_check.sh"
+    assert subprocess.run(["bash", "-n", str(script)]).returncode == 0  # it parses
+    text = script.read_text()
+    assert "SCHEETAH_TEST_DEVICE=cuda" in text and "tests/test_warp.py" in text
+    assert "--backend warp --device cuda" in text and "4096 16384" in text

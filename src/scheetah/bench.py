@@ -203,15 +203,15 @@ def _median_rounds(
 
 def train_rate(
     robot: str, n: int, threads: int, iterations: int, hidden: tuple[int, ...], compile: bool = False,
-    conditions: bool = False, backend: str = "mujoco", device: str = "cpu",
+    conditions: bool = False, backend: str = "mujoco", device: str = "cpu", networks: str | None = None,
 ) -> dict:  # fmt: skip
     """Whole PPO iterations (collection + update), as physics steps simulated per second; the
-    networks on ``device``."""
+    physics on ``device``, the networks on ``networks`` (default: the same)."""
     from scheetah.envs.locomotion import LocomotionEnv
     from scheetah.train.ppo import PPOConfig, make_runner
 
     env = LocomotionEnv(_env_config(robot, n, threads, conditions, 0, backend, device))
-    ppo = PPOConfig(hidden_dims=hidden, save_interval=10**9, compile=compile, device=device)
+    ppo = PPOConfig(hidden_dims=hidden, save_interval=10**9, compile=compile, device=networks or device)
     with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the networks
         runner = make_runner(env, ppo, log_dir=None)
     runner.learn(1)  # warm-up: allocations, first normaliser pass

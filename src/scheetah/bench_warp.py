@@ -71,11 +71,15 @@ def run_warp(cfg: bench.BenchConfig, progress: Callable[[str], None] = print) ->
     if cfg.train_iterations > 0:
         progress("train ...")
         hidden = tuple(int(h) for h in cfg.hidden_dims.split(","))
+        # a CPU build of torch still times the GPU's physics, with the networks on the CPU
+        networks = cfg.device if torch.cuda.is_available() else "cpu"
         out.update(
             bench.train_rate(
-                cfg.robot, n, 1, cfg.train_iterations, hidden, cfg.compile, cfg.conditions, "warp", cfg.device
+                cfg.robot, n, 1, cfg.train_iterations, hidden, cfg.compile, cfg.conditions,
+                "warp", cfg.device, networks,
             )
-        )
+        )  # fmt: skip
+        out["train_networks_device"] = networks
         out["train_hidden_dims"] = cfg.hidden_dims
         out["train/ceiling"] = out["train"] / out["ceiling"]
     out["env/ceiling"] = out["env"] / out["ceiling"]
