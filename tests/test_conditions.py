@@ -140,6 +140,7 @@ def test_the_conditions_curriculum_scales_them_with_the_forward_range():
 def test_friction_curriculum_brings_the_slippery_floors_last():
     """``friction_curriculum``: at half the forward range, floors are drawn from [0.6, 1.0] (the low
     end 1.0 - (1.0 - 0.2) * 0.5); at the full range, and with the option off, from [0.2, 1.0]."""
+
     def floors(curriculum: bool, fraction: float) -> np.ndarray:
         rand = DomainRandConfig.off()
         rand.friction, rand.friction_range, rand.friction_curriculum = True, (0.2, 1.0), curriculum
