@@ -250,8 +250,7 @@ class WarpSim(SimLayout):
         self._upload(("qpos",))
         self._launch("set_const", lambda: self.mjw.set_const(self.wm, self.wd))
         derived = ("body_subtreemass", "body_invweight0", "dof_invweight0", "actuator_acc0")
-        self._download([self._fields[k] for k in derived if k in self._fields])
-        self._sync()
+        self._download([self._fields[k] for k in derived if k in self._fields])  # synchronised
 
     # -- resets ---------------------------------------------------------------------------------
 
@@ -269,8 +268,7 @@ class WarpSim(SimLayout):
         with self.wp.ScopedDevice(self.device):
             self._keys.assign(keys)
         self._launch("reset", lambda: self.mjw.reset_data_keyframe(self.wm, self.wd, self._keys))
-        self._download(self._state.values())
-        self._sync()
+        self._download(self._state.values())  # synchronised: the rows below are written after it
         if qpos is not None:
             self.qpos[ids] = qpos
         if qvel is not None:
