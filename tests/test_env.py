@@ -329,3 +329,22 @@ def test_the_spine_assist_stiffens_the_spine_and_fades_out():
 
     free, held = bend(100), bend(0)
     assert held < 0.2 * free and free > 0.02
+
+
+def test_the_step_runs_torch_on_one_thread_and_gives_the_rest_back():
+    """The env's own torch work runs on one thread (torch's spinning workers would take the
+    physics threads' cores) and the caller's thread count is restored for the learner."""
+    env = LocomotionEnv(quiet(num_envs=2))
+    seen = []
+    name, term = next(iter(env.reward_terms.items()))
+    func = term.func
+    spy = lambda state, **kw: (seen.append(torch.get_num_threads()), func(state, **kw))[1]  # noqa: E731
+    env.reward_terms[name] = replace(term, func=spy)
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        env.step(torch.zeros(2, env.num_actions))
+        assert seen == [1]
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(before)

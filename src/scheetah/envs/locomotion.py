@@ -12,7 +12,9 @@ batch; nothing loops over robots.
 
 from __future__ import annotations
 
+import contextlib
 import math
+from collections.abc import Iterator
 
 import numpy as np
 import torch
@@ -35,6 +37,27 @@ from scheetah.sim.terrain import BumpField
 
 def _f32(a: np.ndarray) -> torch.Tensor:
     return torch.from_numpy(np.asarray(a, dtype=np.float32))
+
+
+@contextlib.contextmanager
+def _one_torch_thread() -> Iterator[None]:
+    """Torch on one thread for the env's own work, its previous count restored after.
+
+    The env's tensors are a few thousand numbers per robot batch, too small for torch's worker
+    threads to pay, and those workers keep spinning after each parallel op, taking the cores the
+    physics threads step on: at 1024 robots on 2 cores the env ran at 0.83 of the physics ceiling
+    with torch on 2 threads and 0.92 with this (``scheetah bench``, docs/benchmarks.md). The
+    learner's update keeps every thread.
+    """
+    threads = torch.get_num_threads()
+    if threads == 1:
+        yield
+        return
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)
 
 
 class LocomotionEnv(VecEnv):
@@ -111,6 +134,10 @@ class LocomotionEnv(VecEnv):
         return self._observations(self.state)
 
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
+        with _one_torch_thread():
+            return self._step(actions)
+
+    def _step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
         actions = torch.nan_to_num(actions.detach().to("cpu", torch.float32), nan=0.0)
         actions = actions.clamp(-self.cfg.action_clip, self.cfg.action_clip)
         self.last_action, self.action = self.action, actions
