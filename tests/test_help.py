@@ -63,7 +63,32 @@ def test_light_lines_match_the_full_parsers():
 
 
 def test_train_task_names_match_the_tasks():
-    from scheetah.commands.train import TASK_NAMES
+    from scheetah.commands.train_args import TASK_NAMES
     from scheetah.tasks import TASKS
 
     assert TASK_NAMES == tuple(TASKS)
+
+
+def test_train_flags_are_the_fields_of_train_args():
+    """Every ``scheetah train`` option is a ``TrainArgs`` field, parsed to its type: ``--set``
+    once per field, ``--no-progress`` off, unnamed options None (the task's or the run's value)."""
+    import dataclasses
+
+    from scheetah.commands.train_args import TrainArgs
+    from scheetah.config import config_from_args
+
+    argv = ["train", "turn", "--seed", "0", "--set", "a=1", "--set", "b=2", "--no-progress", "--smoke"]
+    args = config_from_args(TrainArgs, build_parser(argv).parse_args(argv))
+    assert (args.task, args.seed, args.set, args.progress, args.smoke) == (
+        "turn",
+        0,
+        ("a=1", "b=2"),
+        False,
+        True,
+    )
+    assert args.num_envs is None and args.log_dir == "runs"
+    assert args.given(("seed", "num_envs", "set", "smoke", "list_recipes")) == ["--seed", "--set", "--smoke"]
+    parser = build_parser(["train"])
+    train = next(a for a in parser._actions if a.dest == "command").choices["train"]
+    dests = {a.dest for a in train._actions} - {"help", "func"}
+    assert dests == {f.name for f in dataclasses.fields(TrainArgs)}

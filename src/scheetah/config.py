@@ -8,6 +8,8 @@ import dataclasses
 import functools
 import inspect
 import textwrap
+import types
+import typing
 from typing import Any
 
 from scheetah.checks import ConfigError
@@ -34,39 +36,62 @@ def field_docs(cls: type) -> dict[str, str]:
     return docs
 
 
+def _option_type(hint: Any) -> tuple[type, bool]:
+    """The type an option parses (``int`` for ``int | None``) and whether it repeats
+    (``tuple[str, ...]``: the option may be given many times)."""
+    args = [a for a in typing.get_args(hint) if a is not type(None)]
+    if typing.get_origin(hint) is tuple and args[1:] == [Ellipsis]:
+        return args[0], True
+    if args and typing.get_origin(hint) in (types.UnionType, typing.Union):
+        return args[0], False
+    return hint, False
+
+
 def add_config_args(
     parser: argparse.ArgumentParser,
     cls: type,
     skip: tuple[str, ...] = (),
     choices: dict[str, tuple[str, ...]] | None = None,
 ) -> None:
-    """One ``--field-name`` option per dataclass field, help from the field's docstring."""
+    """One ``--field-name`` option per dataclass field, help from the field's docstring.
+
+    A field's ``metadata`` may name its ``choices``, its ``metavar``, ``positional`` (an optional
+    positional argument) and ``switch`` (a bool given as ``--flag`` alone: an action, no
+    ``--no-flag``); a ``tuple[str, ...]`` field is an option given once per item; a field whose
+    default is None says its real default in its docstring (the task's, the run's)."""
     choices = choices or {}
     docs = field_docs(cls)
+    hints = typing.get_type_hints(cls)
     for f in dataclasses.fields(cls):
         if f.name in skip:
             continue
-        default = f.default
-        kind = type(default)
-        flag = "--" + f.name.replace("_", "-")
-        help_text = f"{docs.get(f.name, '')} (default: {default})"
+        kind, repeated = _option_type(hints[f.name])
+        meta = f.metadata
+        default = f.default if f.default is not dataclasses.MISSING else None
+        shown = "" if default is None or repeated else f" (default: {default})"
+        kw: dict[str, Any] = {"help": docs.get(f.name, "") + shown, "default": default}
         if kind is bool:
-            parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default, help=help_text)
+            kw["action"] = "store_true" if meta.get("switch") else argparse.BooleanOptionalAction
+            kw["help"] = docs.get(f.name, "") if meta.get("switch") else kw["help"]
         else:
-            parser.add_argument(
-                flag,
-                type=kind,
-                default=default,
-                help=help_text,
-                choices=choices.get(f.name),
-                metavar=None if f.name in choices else kind.__name__.upper(),
-            )
+            kw["choices"] = meta.get("choices") or choices.get(f.name)
+            kw["metavar"] = meta.get("metavar") or (None if kw["choices"] else kind.__name__.upper())
+            kw["type"] = kind
+        if repeated:
+            kw["action"], kw["default"] = "append", None
+        if meta.get("positional"):
+            kw.pop("metavar")
+            parser.add_argument(f.name, nargs="?", **kw)
+        else:
+            parser.add_argument("--" + f.name.replace("_", "-"), **kw)
 
 
 def config_from_args(cls: type, args: argparse.Namespace, **overrides: Any):
     """Build ``cls`` from parsed options (fields absent from ``args`` keep their defaults); a value
     its checks refuse raises a :class:`ConfigError` naming the option (``--seconds nan: ...``)."""
     values = {f.name: getattr(args, f.name) for f in dataclasses.fields(cls) if hasattr(args, f.name)}
+    hints = typing.get_type_hints(cls)
+    values = {k: () if v is None and _option_type(hints[k])[1] else v for k, v in values.items()}
     values.update(overrides)
     try:
         return cls(**values)

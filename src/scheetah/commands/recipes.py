@@ -8,12 +8,15 @@ it was in.
 
 from __future__ import annotations
 
-import argparse
 import json
 import shutil
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from scheetah.train import recipe as rc
+
+if TYPE_CHECKING:
+    from scheetah.commands.train_args import TrainArgs
 
 
 def list_recipes() -> int:
@@ -116,7 +119,7 @@ def run(recipe_dir: Path, show_progress: bool = True, options: dict | None = Non
     return policy
 
 
-def cmd_recipe(args: argparse.Namespace) -> int:
+def cmd_recipe(args: TrainArgs) -> int:
     from scheetah.checks import writable_dir
     from scheetah.errors import UserError
     from scheetah.train.folders import new_run_dir
@@ -124,7 +127,7 @@ def cmd_recipe(args: argparse.Namespace) -> int:
     fixed = ("set", "init_from", "init_from_rigid", "iterations", "num_envs", "save_interval")
     if args.resume:
         fixed += ("recipe", "robot", "seed", "smoke")
-    given = ["--" + f.replace("_", "-") for f in fixed if getattr(args, f) not in (None, "", False)]
+    given = args.given(fixed)
     if given:
         why = "its recipe.json is the run's truth" if args.resume else "a recipe sets these itself"
         raise UserError(f"{', '.join(given)}: {why}")
@@ -144,7 +147,7 @@ def cmd_recipe(args: argparse.Namespace) -> int:
             "backend": args.backend,
             "device": args.device,
         }
-        policy = run(recipe_dir, show_progress=not args.no_progress, options=options)
+        policy = run(recipe_dir, show_progress=args.progress, options=options)
     except KeyboardInterrupt as exc:
         print(f"scheetah train: {exc or 'interrupted'}; resume with: scheetah train --resume {recipe_dir}")
         return 130

@@ -9,17 +9,14 @@ import shutil
 from dataclasses import replace
 from pathlib import Path
 
+from scheetah.commands.train_args import TrainArgs
 from scheetah.errors import UserError
-
-TASK_NAMES = ("gallop", "turn", "righting")
-"""``scheetah.tasks.TASKS``'s names, here so that ``train --help`` does not import the tasks (and
-torch); tests/test_help.py checks that the two agree."""
 
 RESUME_FIXED = ("set", "init_from", "init_from_rigid", "num_envs", "seed", "save_interval")
 """Options a resumed run cannot change: its config.json is the run's truth."""
 
 
-def _resumed_config(args: argparse.Namespace):
+def _resumed_config(args: TrainArgs):
     from scheetah.train.run import load_run_config
 
     run_dir = Path(args.resume)
@@ -29,15 +26,15 @@ def _resumed_config(args: argparse.Namespace):
             f"--resume {run_dir} is a {cfg.task} run of --robot {cfg.env.robot}, "
             f"not {args.task} / {args.robot}"
         )
-    fixed = ["--" + f.replace("_", "-") for f in RESUME_FIXED if getattr(args, f) not in (None, "")]
-    if fixed:  # not falsiness: --seed 0 is a value too
+    fixed = args.given(RESUME_FIXED)
+    if fixed:
         raise UserError(
             f"{', '.join(fixed)} cannot change a run being resumed (its config.json is the run's truth)"
         )
     return cfg
 
 
-def _new_config(args: argparse.Namespace):
+def _new_config(args: TrainArgs):
     from scheetah.tasks import make_task
     from scheetah.train import overrides
 
@@ -49,12 +46,12 @@ def _new_config(args: argparse.Namespace):
     if args.save_interval is not None:
         ppo = overrides.set_field(ppo, "save_interval", args.save_interval, "--save-interval")
     cfg = replace(cfg, env=env, ppo=ppo)
-    for assignment in args.set or []:
+    for assignment in args.set:
         cfg = overrides.apply(cfg, assignment)
     return cfg
 
 
-def _warm_start_config(cfg, args: argparse.Namespace):
+def _warm_start_config(cfg, args: TrainArgs):
     """``cfg`` with ``--init-from`` / ``--init-from-rigid``, checked (the checkpoint read safely)."""
     from scheetah.train.run import load_init
 
@@ -67,17 +64,18 @@ def _warm_start_config(cfg, args: argparse.Namespace):
     if args.init_from_rigid:
         if cfg.env.robot != "spine":
             raise UserError("--init-from-rigid starts a --robot spine run; a rigid run takes --init-from")
-        args.init_from, cfg = args.init_from_rigid, replace(cfg, init_from_rigid=True)
-    if args.init_from:
+        cfg = replace(cfg, init_from_rigid=True)
+    init_from = args.init_from_rigid or args.init_from
+    if init_from:
         flag = "--init-from-rigid" if cfg.init_from_rigid else "--init-from"
-        if not Path(args.init_from).exists():
-            raise UserError(f"{flag} {args.init_from}: no such checkpoint or run directory")
+        if not Path(init_from).exists():
+            raise UserError(f"{flag} {init_from}: no such checkpoint or run directory")
         robot = "rigid" if cfg.init_from_rigid else cfg.env.robot
-        cfg = replace(cfg, init_from=str(load_init(Path(args.init_from), robot, flag)[0]))
+        cfg = replace(cfg, init_from=str(load_init(Path(init_from), robot, flag)[0]))
     return cfg
 
 
-def train_config(args: argparse.Namespace):
+def train_config(args: TrainArgs):
     """The run's config from the command line (a resumed run's from its config.json), checked."""
     from scheetah.train import overrides
 
@@ -88,9 +86,11 @@ def train_config(args: argparse.Namespace):
     return _warm_start_config(cfg, args)
 
 
-def cmd_train(args: argparse.Namespace) -> int:
+def cmd_train(parsed: argparse.Namespace) -> int:
     from scheetah.commands import recipes
+    from scheetah.config import config_from_args
 
+    args = config_from_args(TrainArgs, parsed)
     if args.list_recipes:  # before torch and rsl-rl are imported: a listing takes a second
         return recipes.list_recipes()
     from scheetah.checks import writable_dir
@@ -123,7 +123,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         run_dir = Path(args.log_dir) / f"{cfg.task}-{cfg.env.robot}"
     try:
         out = train(
-            cfg, run_dir, resume=bool(args.resume), show_progress=not args.no_progress,
+            cfg, run_dir, resume=bool(args.resume), show_progress=args.progress,
             on_ready=lambda: record(run_dir, cfg, rank),
         )  # fmt: skip
     except KeyboardInterrupt as exc:
@@ -193,36 +193,8 @@ def cmd_curves(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_run_args(train) -> None:
-    """The options that change where and how fast a run computes (``overrides.run_options``)."""
-    from scheetah.sim import BACKENDS
-
-    train.add_argument(
-        "--threads", type=int, default=None, help="physics threads, 0 = all cores (default: 0)"
-    )
-    train.add_argument(
-        "--backend",
-        choices=BACKENDS,
-        default=None,
-        help="physics engine: mujoco (C MuJoCo on the CPU) or warp (MuJoCo Warp, pip install "
-        "'scheetah[gpu]') (default: mujoco)",
-    )
-    train.add_argument(
-        "--device",
-        default=None,
-        help="where the networks learn, and the warp backend simulates: cpu, cuda or cuda:N (default: cpu)",
-    )
-    train.add_argument(
-        "--compile",
-        action=argparse.BooleanOptionalAction,
-        default=None,
-        help="torch.compile the networks: a faster PPO update after a compilation at the start "
-        "(default: off; needs a C++ compiler)",
-    )
-
-
 def add_train_parser(sub) -> None:
-    from scheetah.robot.spec import VARIANTS
+    from scheetah.config import add_config_args
 
     train = sub.add_parser(
         "train",
@@ -232,53 +204,7 @@ def add_train_parser(sub) -> None:
         "and at the end exported/policy.onnx + exported/policy.json). Any config field can be set with "
         "--set KEY=VALUE (see --print-config for the keys).",
     )
-    train.add_argument("task", nargs="?", choices=TASK_NAMES, help="gallop, turn or righting")
-    train.add_argument(
-        "--recipe", metavar="NAME", help="train a shipped policy from scratch: every stage of recipe NAME"
-    )
-    train.add_argument(
-        "--list-recipes", action="store_true", help="print the recipes, their stages and budgets"
-    )
-    train.add_argument(
-        "--smoke",
-        action="store_true",
-        help="with --recipe: each stage for 2 iterations on 64 robots (a test)",
-    )
-    train.add_argument("--robot", choices=VARIANTS, default=None, help="robot variant (default: spine)")
-    train.add_argument("--num-envs", type=int, default=None, help="robots simulated together (default: 4096)")
-    train.add_argument("--iterations", type=int, default=None, help="PPO iterations in total (task default)")
-    train.add_argument("--seed", type=int, default=None, help="random seed (default: 0)")
-    _add_run_args(train)
-    train.add_argument(
-        "--save-interval", type=int, default=None, help="iterations between checkpoints (default: 50)"
-    )
-    train.add_argument(
-        "--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its newest checkpoint"
-    )
-    train.add_argument("--log-dir", default="runs", help="where new run directories go (default: runs)")
-    train.add_argument(
-        "--set",
-        action="append",
-        metavar="KEY=VALUE",
-        help="set any config field, e.g. ppo.learning_rate=5e-4",
-    )
-    train.add_argument(
-        "--print-config", action="store_true", help="print the resolved config as JSON and exit"
-    )
-    train.add_argument(
-        "--init-from",
-        metavar="CHECKPOINT",
-        help="start the networks from a checkpoint (or run directory) of the same robot: a warm start "
-        "from an easier task",
-    )
-    train.add_argument(
-        "--init-from-rigid",
-        metavar="CHECKPOINT",
-        help="start a spine run from a rigid-trunk checkpoint (or run directory): its leg weights, the "
-        "spine's inputs weighing nothing and its outputs at zero (the spine held straight), their "
-        "noise std init_spine_std",
-    )
-    train.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_config_args(train, TrainArgs)
     train.set_defaults(func=cmd_train)
 
 
