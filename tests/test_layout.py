@@ -1,6 +1,5 @@
 """The code stays in pieces a reader can hold: no module under src/ or tests/ over 400 lines, no
-function under src/ over 80 (the one exception below is the MuJoCo Warp peer measurement, to be
-split with the GPU backend that replaces it)."""
+function under src/ over 80 (``LONG_FUNCTIONS_ALLOWED`` would name an exception; there is none)."""
 
 from __future__ import annotations
 
