@@ -154,3 +154,36 @@ def test_a_resumed_stage_takes_the_run_options_as_a_new_one_does(tmp_path, monke
     (cfg,) = seen
     assert (cfg.env.threads, cfg.ppo.compile, cfg.env.backend) == (1, True, "mujoco")
     assert (stage_dir / "config.json").read_text() == json.dumps(config_to_dict(written))
+
+
+def _stage(folder: Path, iterations: int, ceilings: list[float]) -> Path:
+    """A finished stage's run directory: 10 robots x 24 steps per iteration, one forward ceiling
+    per iteration in TensorBoard."""
+    from torch.utils.tensorboard import SummaryWriter
+
+    folder.mkdir()
+    commands = {"lin_vel_x": [0, 8], "ang_vel_z": [-1, 1]}
+    cfg = {
+        "iterations": iterations,
+        "env": {"num_envs": 10, "commands": commands},
+        "ppo": {"num_steps_per_env": 24},
+    }
+    (folder / "config.json").write_text(json.dumps(cfg))
+    with SummaryWriter(str(folder)) as w:
+        for it, v in enumerate(ceilings):
+            w.add_scalar("Curriculum/max_lin_vel_x", v, it)
+    return folder
+
+
+def test_training_json_counts_each_level_from_the_first_stage_that_reached_it(tmp_path):
+    """Two gallop stages, the second opening the whole range at once: 2 and 4 m/s are counted
+    where the first stage reached them (iterations 1 and 3: 2 and 4 iterations of 240 steps), 6
+    m/s at the second stage's first iteration (after the first stage's 5 iterations)."""
+    from scheetah.commands.recipes import training_json
+
+    stages = (rc.Stage("a", "gallop", 5, 10), rc.Stage("b", "gallop", 3, 10, start="a"))
+    recipe = rc.Recipe("two", "", stages)
+    dirs = [_stage(tmp_path / "a", 5, [1.6, 2.4, 3.2, 4.0, 4.8]), _stage(tmp_path / "b", 3, [8.0, 8.0, 8.0])]
+    made = training_json(recipe, "spine", 0, dirs)
+    assert made["policy_steps"] == 8 * 240
+    assert made["steps_to"] == {"2": 2 * 240, "4": 4 * 240, "6": (5 + 1) * 240}

@@ -80,21 +80,21 @@ def _stage_totals(run_dir: Path) -> tuple[int, float, dict]:
 
 def training_json(recipe: rc.Recipe, robot: str, seed: int, stage_dirs: list[Path]) -> dict:
     """What the policy folder says of how it was made: the recipe, robot, seed, policy steps and
-    hours over every stage, and the policy steps at which the last stage's curriculum reached 2, 4
-    and 6 (m/s for the gallop, rad/s for the turn; null where never)."""
-    steps, hours, before = 0, 0.0, 0
-    last_rows: list[dict] = []
-    for i, d in enumerate(stage_dirs):
+    hours over every stage, and the policy steps (counted over every stage before) at which the
+    curriculum first reached 2, 4 and 6 (m/s for the gallop, rad/s for the turn; null where
+    never), in any stage of the last stage's task: a gallop recipe whose second stage opens the
+    whole range counts a level from where its first stage reached it."""
+    steps, hours = 0, 0.0
+    task = recipe.stages[-1].task
+    command = "max_ang_vel_z" if task == "turn" else "max_lin_vel_x"
+    steps_to: dict[str, int | None] = {}
+    for stage, d in zip(recipe.stages, stage_dirs, strict=True):
         s, h, m = _stage_totals(d)
+        for r in m["rows"] if stage.task == task else []:
+            level = f"{r['level']:g}"
+            if r["command"] == command and steps_to.get(level) is None:
+                steps_to[level] = steps + r["policy_steps"] if r["iteration"] is not None else None
         steps, hours = steps + s, hours + h
-        if i == len(stage_dirs) - 1:
-            last_rows, before = m["rows"], steps - s
-    command = "max_ang_vel_z" if recipe.stages[-1].task == "turn" else "max_lin_vel_x"
-    steps_to = {
-        f"{r['level']:g}": (before + r["policy_steps"]) if r["iteration"] is not None else None
-        for r in last_rows
-        if r["command"] == command
-    }
     return {"recipe": recipe.name, "robot": robot, "seed": seed, "policy_steps": steps,
             "hours": round(hours, 3), "steps_to": steps_to}  # fmt: skip
 
