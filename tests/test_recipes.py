@@ -42,6 +42,15 @@ def test_a_recipe_runs_from_nothing_to_a_policy_folder(tmp_path, capsys, name, r
     assert made == {**made, "recipe": name, "robot": robot, "seed": 0, "policy_steps": 2 * 64 * 24}
     assert set(made["steps_to"]) <= {"2", "4", "6"} and made["hours"] >= 0
     assert json.loads((policy / "policy.json").read_text())["robot"] == robot
+    readme = (policy / "README.md").read_text()
+    assert readme.startswith(f"# {name}-{robot}: ")
+    assert (
+        f"`scheetah train --recipe {name} --robot {robot} --smoke`" in readme
+        and "0.0 M policy steps" in readme
+    )
+    assert f"| 1. {name} | {name} | 2 × 64 | scratch |" in readme
+    last_stage = sorted(p for p in run.iterdir() if p.name[:2].isdigit())[-1]
+    assert (policy / "commands.txt").read_text() == (last_stage / "commands.txt").read_text()
 
 
 def _snapshot(folder: Path) -> dict[str, bytes]:

@@ -115,8 +115,48 @@ def run(recipe_dir: Path, show_progress: bool = True, options: dict | None = Non
     shutil.copy2(ckpt, policy / ckpt.name)
     shutil.copy2(last / "config.json", policy / "config.json")
     plot(last, policy / "curves.png")
-    (policy / "training.json").write_text(json.dumps(training_json(recipe, robot, seed, dirs), indent=2))
+    if (last / "commands.txt").is_file():
+        shutil.copy2(last / "commands.txt", policy / "commands.txt")
+    made = training_json(recipe, robot, seed, dirs)
+    (policy / "training.json").write_text(json.dumps(made, indent=2))
+    (policy / "README.md").write_text(policy_readme(recipe, made, ckpt.name, smoke))
     return policy
+
+
+EXPERIMENT = {"gallop": "speed", "turn": "turn", "righting": "righting"}
+"""The ``scheetah eval`` experiment that measures each task's policy."""
+
+
+def policy_readme(recipe: rc.Recipe, made: dict, checkpoint: str, smoke: bool = False) -> str:
+    """The policy folder's README: what the policy is, the one command that makes it, its stages,
+    its cost and curriculum milestones (``made``: its training.json), and its files."""
+    robot, seed = made["robot"], made["seed"]
+    seed_flag = (f" --seed {seed}" if seed else "") + (" --smoke" if smoke else "")
+    rows = [
+        f"| {i + 1}. {s.name} | {s.task} | {rc.SMOKE_ITERATIONS if smoke else s.iterations} × "
+        f"{rc.SMOKE_ENVS if smoke else s.num_envs} | {s.start} |"
+        for i, s in enumerate(recipe.stages)
+    ]
+    levels = ", ".join(
+        f"{k}: {v / 1e6:.1f} M" if v is not None else f"{k}: never" for k, v in made["steps_to"].items()
+    )
+    unit = "rad/s" if recipe.stages[-1].task == "turn" else "m/s"
+    task = recipe.stages[-1].task
+    return "\n".join([
+        f"# {recipe.name}-{robot}: {recipe.description}", "",
+        f"Made from nothing by `scheetah train --recipe {recipe.name} --robot {robot}{seed_flag}`"
+        f" ({made['policy_steps'] / 1e6:.1f} M policy steps, {made['hours']:.2f} h of collection and"
+        " learning); the recipe is `scheetah/recipes/" + recipe.name + ".toml`, where each setting"
+        " says why it is there.", "",
+        "| stage | task | iterations × robots | networks start from |", "| --- | --- | --- | --- |",
+        *rows, "",
+        f"Curriculum (policy steps at which the commanded range reached each level, {unit}): "
+        f"{levels or 'none grows in this task'}.", "",
+        f"Measure it: `scheetah eval {EXPERIMENT[task]} --policy <this folder> --out <dir>`.", "",
+        f"Files: `policy.onnx` + `policy.json` (the exported policy: what eval, play and other programs"
+        f" load), `{checkpoint}` (the last stage's checkpoint), `config.json` (its resolved config),"
+        " `commands.txt`, `curves.png` (its training curves), `training.json` (the numbers above).", "",
+    ])  # fmt: skip
 
 
 def cmd_recipe(args: TrainArgs) -> int:
