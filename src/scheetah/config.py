@@ -68,11 +68,11 @@ def add_config_args(
         kind, repeated = _option_type(hints[f.name])
         meta = f.metadata
         default = f.default if f.default is not dataclasses.MISSING else None
-        shown = "" if default is None or repeated else f" (default: {default})"
-        kw: dict[str, Any] = {"help": docs.get(f.name, "") + shown, "default": default}
+        plain = default is None or repeated or meta.get("switch")  # nothing to say of its default
+        kw: dict[str, Any] = {"help": docs.get(f.name, "") + ("" if plain else f" (default: {default})")}
+        kw["default"] = default
         if kind is bool:
             kw["action"] = "store_true" if meta.get("switch") else argparse.BooleanOptionalAction
-            kw["help"] = docs.get(f.name, "") if meta.get("switch") else kw["help"]
         else:
             kw["choices"] = meta.get("choices") or choices.get(f.name)
             kw["metavar"] = meta.get("metavar") or (None if kw["choices"] else kind.__name__.upper())

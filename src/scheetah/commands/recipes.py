@@ -123,14 +123,13 @@ def run(recipe_dir: Path, show_progress: bool = True, options: dict | None = Non
     return policy
 
 
-EXPERIMENT = {"gallop": "speed", "turn": "turn", "righting": "righting"}
-"""The ``scheetah eval`` experiment that measures each task's policy."""
-
-
 def policy_readme(recipe: rc.Recipe, made: dict, checkpoint: str, smoke: bool = False) -> str:
     """The policy folder's README: what the policy is, the one command that makes it, its stages,
     its cost and curriculum milestones (``made``: its training.json), and its files."""
-    robot, seed = made["robot"], made["seed"]
+    from scheetah.eval.registry import EXPERIMENTS
+
+    robot, seed, task = made["robot"], made["seed"], recipe.stages[-1].task
+    experiment = next(e.name for e in EXPERIMENTS.values() for r in e.runs if r.task == task)
     seed_flag = (f" --seed {seed}" if seed else "") + (" --smoke" if smoke else "")
     rows = [
         f"| {i + 1}. {s.name} | {s.task} | {rc.SMOKE_ITERATIONS if smoke else s.iterations} × "
@@ -140,8 +139,7 @@ def policy_readme(recipe: rc.Recipe, made: dict, checkpoint: str, smoke: bool = 
     levels = ", ".join(
         f"{k}: {v / 1e6:.1f} M" if v is not None else f"{k}: never" for k, v in made["steps_to"].items()
     )
-    unit = "rad/s" if recipe.stages[-1].task == "turn" else "m/s"
-    task = recipe.stages[-1].task
+    unit = "rad/s" if task == "turn" else "m/s"
     return "\n".join([
         f"# {recipe.name}-{robot}: {recipe.description}", "",
         f"Made from nothing by `scheetah train --recipe {recipe.name} --robot {robot}{seed_flag}`"
@@ -152,7 +150,7 @@ def policy_readme(recipe: rc.Recipe, made: dict, checkpoint: str, smoke: bool = 
         *rows, "",
         f"Curriculum (policy steps at which the commanded range reached each level, {unit}): "
         f"{levels or 'none grows in this task'}.", "",
-        f"Measure it: `scheetah eval {EXPERIMENT[task]} --policy <this folder> --out <dir>`.", "",
+        f"Measure it: `scheetah eval {experiment} --policy <this folder> --out <dir>`.", "",
         f"Files: `policy.onnx` + `policy.json` (the exported policy: what eval, play and other programs"
         f" load), `{checkpoint}` (the last stage's checkpoint), `config.json` (its resolved config),"
         " `commands.txt`, `curves.png` (its training curves), `training.json` (the numbers above).", "",

@@ -45,9 +45,9 @@ def _one_torch_thread() -> Iterator[None]:
 
     The env's tensors are a few thousand numbers per robot batch, too small for torch's worker
     threads to pay, and those workers keep spinning after each parallel op, taking the cores the
-    physics threads step on: at 1024 robots on 2 cores the env ran at 0.83 of the physics ceiling
-    with torch on 2 threads and 0.92 with this (``scheetah bench``, docs/benchmarks.md). The
-    learner's update keeps every thread.
+    physics threads step on: at 1024 robots on 2 cores the env ran at 0.80–0.83 of the physics
+    ceiling with torch on 2 threads inside the step and at 0.82–0.87 with this (``scheetah bench``,
+    docs/benchmarks.md). The learner's update keeps every thread.
     """
     threads = torch.get_num_threads()
     if threads == 1:
