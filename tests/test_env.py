@@ -331,6 +331,19 @@ def test_the_spine_assist_stiffens_the_spine_and_fades_out():
     assert held < 0.2 * free and free > 0.02
 
 
+def test_the_spine_assist_holds_its_stiffness_before_it_fades():
+    """``spine_assist_hold``: full stiffness for the held iterations, then the same geometric fade
+    shifted by them (10 % halfway through the fade, gone at its end)."""
+    assist = dict(spine_assist_stiffness=3000.0, spine_assist_iterations=100, spine_assist_hold=40)
+    env = LocomotionEnv(EnvConfig(robot="spine", num_envs=1, threads=1, **assist))
+    env.set_iteration(40)
+    assert env.spine_assist == 3000.0
+    env.set_iteration(90)
+    assert env.spine_assist == pytest.approx(300.0)
+    env.set_iteration(140)
+    assert env.spine_assist == 0.0
+
+
 def test_the_step_runs_torch_on_one_thread_and_gives_the_rest_back():
     """The env's own torch work runs on one thread (torch's spinning workers would take the
     physics threads' cores) and the caller's thread count is restored for the learner."""

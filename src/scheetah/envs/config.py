@@ -148,6 +148,7 @@ class EnvConfig(C.Checked):
         "contact_grace_s": C.non_negative,
         "spine_assist_stiffness": C.non_negative,
         "spine_assist_iterations": C.non_negative,
+        "spine_assist_hold": C.non_negative,
         "hip_action_scale": C.positive,
         "rewards": C.reward_terms,
     }
@@ -213,6 +214,10 @@ class EnvConfig(C.Checked):
     stiffened by 3000 N·m/rad). Evaluations never have it."""
     spine_assist_iterations: int = 0
     """Training iterations over which ``spine_assist_stiffness`` fades out."""
+    spine_assist_hold: int = 0
+    """Training iterations the spring stays at ``spine_assist_stiffness`` before it starts to fade:
+    a spine robot trained from scratch first learns its gait on a trunk as stiff as the rigid
+    twin's, then meets its spine's compliance (the rigid twin has no spine: nothing to act on)."""
     hip_action_scale: float = spec.ACTION_SCALE["hip"]
     """Hip (abduction) target per unit action, rad (the release's 0.125; thigh, calf and spine keep
     ``spec.ACTION_SCALE``). Exported in policy.json, which every evaluation reads it from. Turn

@@ -101,11 +101,12 @@ class DomainRandomizer:
 
 class SpineAssist:
     """A training aid (``EnvConfig.spine_assist_stiffness``): a spring on each spine joint towards
-    straight, with a damper of 2 % of it, fading geometrically to 1 % over
-    ``spine_assist_iterations`` and then gone."""
+    straight, with a damper of 2 % of it, held for ``spine_assist_hold`` iterations, then fading
+    geometrically to 1 % over ``spine_assist_iterations`` and then gone."""
 
-    def __init__(self, sim: SimLayout, stiffness: float, iterations: int, spine: list[str]):
+    def __init__(self, sim: SimLayout, stiffness: float, iterations: int, spine: list[str], hold: int = 0):
         m = sim.model
+        self.hold = hold
         self.sim, self.start, self.iterations, self.nominal_damping = (
             sim,
             stiffness,
@@ -126,10 +127,10 @@ class SpineAssist:
             return None
         if cfg.spine_assist_stiffness > 1e5 or cfg.spine_assist_iterations < 1:
             raise ValueError("spine_assist_stiffness must be at most 1e5 with spine_assist_iterations >= 1")
-        return cls(sim, cfg.spine_assist_stiffness, cfg.spine_assist_iterations, spine)
+        return cls(sim, cfg.spine_assist_stiffness, cfg.spine_assist_iterations, spine, cfg.spine_assist_hold)
 
     def set_iteration(self, iteration: int) -> None:
-        frac = iteration / self.iterations
+        frac = max(0, iteration - self.hold) / self.iterations
         k = self.start * 0.01**frac if frac < 1 else 0.0
         self.jnt_stiffness[:, self.jnt] = k
         self.dof_damping[:, self.dof] = self.nominal_damping[self.dof] + 0.02 * k
