@@ -312,3 +312,26 @@ def test_without_armature_the_calves_need_the_smaller_step(timestep, calm):
         speeds.append(np.array(sim.qvel[0, sim.vadr]))
     spread = np.std(speeds[75:], axis=0).max()  # the last 0.5 s
     assert (spread < 0.1) if calm else (spread > 1.0)
+
+
+@pytest.mark.parametrize("armature", [0.0, 0.01])
+def test_an_armature_given_to_the_env_is_the_file_with_that_armature(armature):
+    """The env's model with another armature (``sim.base.load_model``, as a policy's physics asks)
+    steps exactly as the MJCF written with it: the compiled inverse weights, which scale the
+    contact solver's regularisation, follow the armature (the spec's 0.002 compiles different
+    ones, so this fails if they are left stale)."""
+    from scheetah.sim.base import load_model
+
+    given = load_model("spine", None, armature, 0)
+    xml = build.scene_mjcf("spine").replace(f'armature="{spec.LEG_MOTOR.armature:g}"', f'armature="{armature:g}"')
+    written, nominal = mujoco.MjModel.from_xml_string(xml), build.load_model("spine")
+    assert np.array_equal(given.dof_armature, written.dof_armature)
+    assert not np.allclose(nominal.dof_invweight0, written.dof_invweight0)
+    assert np.array_equal(given.dof_invweight0, written.dof_invweight0)
+    runs = []
+    for m in (given, written):
+        d = home(m, height=0.5)
+        for _ in range(steps(m, 1.0)):  # a fall onto the floor and the landing: contacts
+            mujoco.mj_step(m, d)
+        runs.append(d.qpos.copy())
+    assert np.array_equal(runs[0], runs[1])

@@ -57,6 +57,10 @@ def load_model(robot: str, timestep: float | None, armature: float | None, bumps
         m.opt.timestep = timestep
     if armature is not None:
         m.dof_armature[[m.joint(n).dofadr[0] for n in spec.joint_names(robot)]] = armature
+        # the constants compiled from the file's armature (the joints' inverse weights, which scale
+        # the contact solver's regularisation) must follow the new one, as they do in a model
+        # compiled from a file with it (`scheetah model export`) and after the env's mass draws
+        mujoco.mj_setConst(m, mujoco.MjData(m))
     return m
 
 
