@@ -323,7 +323,9 @@ def test_an_armature_given_to_the_env_is_the_file_with_that_armature(armature):
     from scheetah.sim.base import load_model
 
     given = load_model("spine", None, armature, 0)
-    xml = build.scene_mjcf("spine").replace(f'armature="{spec.LEG_MOTOR.armature:g}"', f'armature="{armature:g}"')
+    xml = build.scene_mjcf("spine").replace(
+        f'armature="{spec.LEG_MOTOR.armature:g}"', f'armature="{armature:g}"'
+    )
     written, nominal = mujoco.MjModel.from_xml_string(xml), build.load_model("spine")
     assert np.array_equal(given.dof_armature, written.dof_armature)
     assert not np.allclose(nominal.dof_invweight0, written.dof_invweight0)
