@@ -42,8 +42,8 @@ GRAVITY = np.array([0.0, 0.0, -1.0])
 
 def load_model(path: str, desc: dict) -> mujoco.MjModel:
     """The MJCF with the policy's physics: its time step and armature (the exported model carries
-    the robot spec's 5 ms and 0.01 kg m², which some policies were not trained on), and its solver
-    settings where policy.json records them (older files do not: the model's own are kept)."""
+    the robot spec's 2.5 ms and 0.002 kg m², which some policies were not trained on), and its
+    solver settings where policy.json records them (older files do not: the model's own are kept)."""
     model = mujoco.MjModel.from_xml_path(path)
     model.opt.timestep = float(desc["physics_dt"])
     solver = desc.get("solver") or {}
@@ -57,6 +57,9 @@ def load_model(path: str, desc: dict) -> mujoco.MjModel:
     if desc.get("armature") is not None:  # None: the policy ran on the model's own armature
         for name in desc["joint_order"]:
             model.dof_armature[model.joint(name).dofadr[0]] = float(desc["armature"])
+        # what MuJoCo compiled from the file's armature (the joints' inverse weights, which scale
+        # the contact solver's regularisation) is computed again for the new one
+        mujoco.mj_setConst(model, mujoco.MjData(model))
     return model
 
 

@@ -52,7 +52,9 @@ def test_the_example_runs_as_fast_as_the_project_measures(model, project_speed):
     result = example(model, POLICY)
     assert result["steps"] == 400 and result["upright_min"] > 0.5
     assert project_speed > 2.5  # the policy gallops: the comparison is not of two robots standing
-    assert result["mean_vx"] == pytest.approx(project_speed, rel=0.02)
+    # the same physics, to the observations' float rounding (3.2009503 against 3.2009503 m/s here);
+    # with the inverse weights of the file's armature left in the model it ran 3.2006782
+    assert result["mean_vx"] == pytest.approx(project_speed, rel=1e-5)
 
 
 def test_the_example_reads_the_solver_and_base_body_of_newer_policy_files(model, project_speed, tmp_path):
@@ -70,7 +72,7 @@ def test_the_example_reads_the_solver_and_base_body_of_newer_policy_files(model,
     assert fresh["base_body"] == "trunk_front" and fresh["solver"]["integrator"] == "implicitfast"
     desc |= {k: fresh[k] for k in ("base_body", "solver", "observation_notes")}
     (folder / "policy.json").write_text(json.dumps(desc))
-    assert example(model, folder)["mean_vx"] == pytest.approx(project_speed, rel=0.02)
+    assert example(model, folder)["mean_vx"] == pytest.approx(project_speed, rel=1e-5)
 
 
 def test_the_example_needs_only_mujoco_onnxruntime_and_numpy():
