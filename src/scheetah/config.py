@@ -56,9 +56,10 @@ def add_config_args(
     """One ``--field-name`` option per dataclass field, help from the field's docstring.
 
     A field's ``metadata`` may name its ``choices``, its ``metavar``, ``positional`` (an optional
-    positional argument) and ``switch`` (a bool given as ``--flag`` alone: an action, no
-    ``--no-flag``); a ``tuple[str, ...]`` field is an option given once per item; a field whose
-    default is None says its real default in its docstring (the task's, the run's)."""
+    positional argument; one or more for a ``tuple[str, ...]``) and ``switch`` (a bool given as
+    ``--flag`` alone: an action, no ``--no-flag``); a ``tuple[str, ...]`` field is otherwise an
+    option given once per item; a field whose default is None says its real default in its
+    docstring (the task's, the run's)."""
     choices = choices or {}
     docs = field_docs(cls)
     hints = typing.get_type_hints(cls)
@@ -79,9 +80,11 @@ def add_config_args(
             kw["type"] = kind
         if repeated:
             kw["action"], kw["default"] = "append", None
-        if meta.get("positional"):
+        if meta.get("positional"):  # a repeated one takes one or more values
             kw.pop("metavar")
-            parser.add_argument(f.name, nargs="?", **kw)
+            if repeated:
+                kw["action"] = "store"
+            parser.add_argument(f.name, nargs="+" if repeated else "?", **kw)
         else:
             parser.add_argument("--" + f.name.replace("_", "-"), **kw)
 
@@ -91,7 +94,8 @@ def config_from_args(cls: type, args: argparse.Namespace, **overrides: Any):
     its checks refuse raises a :class:`ConfigError` naming the option (``--seconds nan: ...``)."""
     values = {f.name: getattr(args, f.name) for f in dataclasses.fields(cls) if hasattr(args, f.name)}
     hints = typing.get_type_hints(cls)
-    values = {k: () if v is None and _option_type(hints[k])[1] else v for k, v in values.items()}
+    repeated = {k for k in values if _option_type(hints[k])[1]}
+    values = {k: (() if v is None else tuple(v)) if k in repeated else v for k, v in values.items()}
     values.update(overrides)
     try:
         return cls(**values)

@@ -60,6 +60,20 @@ def cmd_eval_all(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_eval_seeds(args: argparse.Namespace) -> int:
+    from scheetah.eval.seeds import SeedsConfig, lines, run_seeds
+    from scheetah.policy import PolicyError
+
+    cfg = config_from_args(SeedsConfig, args)
+    try:
+        report = run_seeds(cfg, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    except PolicyError as exc:
+        raise UserError(str(exc)) from None
+    print("\n".join(lines(report)))
+    print(f"results: {Path(cfg.out) / 'seeds.json'}")
+    return 0
+
+
 def add_eval_parser(sub, parser_class) -> None:
     """``scheetah eval``: one subcommand per registered experiment, then ``all``."""
     from scheetah.eval.report import AllConfig
@@ -79,3 +93,16 @@ def add_eval_parser(sub, parser_class) -> None:
     )
     add_config_args(every, AllConfig)
     every.set_defaults(func=cmd_eval_all)
+    from scheetah.eval.seeds import SeedsConfig
+
+    seeds = esub.add_parser(
+        "seeds",
+        help="a recipe's runs on several seeds: every seed, the mean, the spread, the median seed",
+        description="Runs each recipe run's policy through its task's experiment (gallop: top speed, "
+        "turn: yaw rates, righting: success rates), writes OUT/<run>/ and OUT/seeds.json, and prints per "
+        "recipe and robot every seed's numbers, their mean, standard deviation and range and the median "
+        "seed (the one to ship), and where both robots ran the same seeds the spine's gain over the rigid "
+        "twin seed by seed.",
+    )
+    add_config_args(seeds, SeedsConfig)
+    seeds.set_defaults(func=cmd_eval_seeds)

@@ -126,10 +126,10 @@ def run(recipe_dir: Path, show_progress: bool = True, options: dict | None = Non
 def policy_readme(recipe: rc.Recipe, made: dict, checkpoint: str, smoke: bool = False) -> str:
     """The policy folder's README: what the policy is, the one command that makes it, its stages,
     its cost and curriculum milestones (``made``: its training.json), and its files."""
-    from scheetah.eval.registry import EXPERIMENTS
+    from scheetah.eval.registry import experiment_for_task
 
     robot, seed, task = made["robot"], made["seed"], recipe.stages[-1].task
-    experiment = next(e.name for e in EXPERIMENTS.values() for r in e.runs if r.task == task)
+    experiment = experiment_for_task(task)[0].name
     seed_flag = (f" --seed {seed}" if seed else "") + (" --smoke" if smoke else "")
     rows = [
         f"| {i + 1}. {s.name} | {s.task} | {rc.SMOKE_ITERATIONS if smoke else s.iterations} × "

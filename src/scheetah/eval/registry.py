@@ -168,3 +168,13 @@ EXPERIMENTS: dict[str, Experiment] = {
 def all_runs() -> dict[str, tuple[Experiment, AllRun]]:
     """Each ``eval all`` experiment by its key, with its experiment, in the report's order."""
     return {run.key: (e, run) for e in EXPERIMENTS.values() for run in e.runs}
+
+
+def experiment_for_task(task: str) -> tuple[Experiment, AllRun]:
+    """The experiment a policy of ``task`` is measured by first (gallop: speed, turn: turn,
+    righting: righting) and its ``eval all`` run."""
+    for e in EXPERIMENTS.values():
+        for run in e.runs:
+            if run.task == task:
+                return e, run
+    raise KeyError(task)
