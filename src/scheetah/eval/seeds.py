@@ -86,7 +86,11 @@ def _measure(folder: Path, out: Path, cfg: SeedsConfig, progress) -> tuple[str, 
     from scheetah.eval.registry import experiment_for_task
     from scheetah.policy import Policy
 
-    experiment, run = experiment_for_task(Policy(folder).task)
+    task = Policy(folder).task
+    try:
+        experiment, run = experiment_for_task(task)
+    except KeyError:
+        raise InputError(f"{folder}: its policy.json's task {task!r} has no experiment") from None
     module, config_cls = experiment.load()
     # no video: a comparison of numbers (every experiment a task is measured by films by default)
     run_cfg = config_cls(policy=str(folder), trials=cfg.trials or run.trials, out=str(out),
