@@ -28,7 +28,7 @@ def _eval_subparsers() -> tuple[dict[str, argparse.ArgumentParser], dict[str, st
 
 def test_every_registered_experiment_is_an_eval_subcommand():
     parsers, helps = _eval_subparsers()
-    assert list(parsers) == [*EXPERIMENTS, "all"]
+    assert list(parsers) == [*EXPERIMENTS, "all", "seeds"]  # the registry's, then those over many policies
     for name, experiment in EXPERIMENTS.items():
         parser = parsers[name]
         assert helps[name] == experiment.help and parser.description == experiment.description

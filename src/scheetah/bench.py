@@ -12,7 +12,7 @@ import json
 import platform
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import mujoco
 import numpy as np
@@ -58,6 +58,8 @@ class BenchConfig(BackendOptions):
     """torch.compile the networks of the ``train`` row (about 35 s of compilation first)."""
     peers: bool = True
     """Also measure MuJoCo Warp on the CPU as a peer row, if it is installed."""
+    json: str | None = field(default=None, metadata={"metavar": "FILE"})
+    """also write the results as flat JSON"""
     conditions: bool = False
     """Measure the env and training with the recipes' conditions on (action latency and ground
     bumps; both change the step, the other conditions only its numbers)."""

@@ -55,11 +55,11 @@ def add_config_args(
 ) -> None:
     """One ``--field-name`` option per dataclass field, help from the field's docstring.
 
-    A field's ``metadata`` may name its ``choices``, its ``metavar``, ``positional`` (an optional
-    positional argument; one or more for a ``tuple[str, ...]``) and ``switch`` (a bool given as
-    ``--flag`` alone: an action, no ``--no-flag``); a ``tuple[str, ...]`` field is otherwise an
-    option given once per item; a field whose default is None says its real default in its
-    docstring (the task's, the run's)."""
+    A field's ``metadata`` may name its ``choices``, its ``metavar``, ``required``, ``positional``
+    (an optional positional argument: one or more for a ``tuple[str, ...]``, exactly one when
+    required) and ``switch`` (a bool given as ``--flag`` alone: an action, no ``--no-flag``); a
+    ``tuple[str, ...]`` field is otherwise an option given once per item; a field whose default is
+    None says its real default in its docstring (the task's, the run's)."""
     choices = choices or {}
     docs = field_docs(cls)
     hints = typing.get_type_hints(cls)
@@ -69,7 +69,8 @@ def add_config_args(
         kind, repeated = _option_type(hints[f.name])
         meta = f.metadata
         default = f.default if f.default is not dataclasses.MISSING else None
-        plain = default is None or repeated or meta.get("switch")  # nothing to say of its default
+        # nothing to say of its default
+        plain = default is None or repeated or meta.get("switch") or meta.get("required")
         kw: dict[str, Any] = {"help": docs.get(f.name, "") + ("" if plain else f" (default: {default})")}
         kw["default"] = default
         if kind is bool:
@@ -80,13 +81,14 @@ def add_config_args(
             kw["type"] = kind
         if repeated:
             kw["action"], kw["default"] = "append", None
-        if meta.get("positional"):  # a repeated one takes one or more values
+        if meta.get("positional"):  # a repeated one takes one or more values, a required one one
             kw.pop("metavar")
             if repeated:
                 kw["action"] = "store"
-            parser.add_argument(f.name, nargs="+" if repeated else "?", **kw)
+            nargs = "+" if repeated else None if meta.get("required") else "?"
+            parser.add_argument(f.name, nargs=nargs, **kw)
         else:
-            parser.add_argument("--" + f.name.replace("_", "-"), **kw)
+            parser.add_argument("--" + f.name.replace("_", "-"), required=bool(meta.get("required")), **kw)
 
 
 def config_from_args(cls: type, args: argparse.Namespace, **overrides: Any):

@@ -30,8 +30,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from scheetah.checks import writable_file
 
     cfg = config_from_args(bench.BenchConfig, args)
-    if args.json:
-        writable_file(args.json, "--json")  # before a benchmark of minutes, which writes last
+    if cfg.json:
+        writable_file(cfg.json, "--json")  # before a benchmark of minutes, which writes last
     progress = lambda msg: print(msg, file=sys.stderr, flush=True)  # noqa: E731
     if cfg.backend == "warp":
         from scheetah.bench_warp import run_warp
@@ -42,9 +42,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
             raise UserError(f"--device {cfg.device}: the mujoco backend runs on the CPU; use --backend warp")
         result = bench.run(cfg, progress)
     print(bench.table(result))
-    if args.json:
-        bench.write_json(result, args.json)
-        print(f"json: {args.json}")
+    if cfg.json:
+        bench.write_json(result, cfg.json)
+        print(f"json: {cfg.json}")
     return 0
 
 
@@ -73,11 +73,13 @@ def cmd_play(args: argparse.Namespace) -> int:
 
 def cmd_model_export(args: argparse.Namespace) -> int:
     from scheetah.checks import writable_file
+    from scheetah.commands.args import ModelExportArgs
     from scheetah.robot import robot_urdf, scene_mjcf
     from scheetah.train.folders import write_atomic
 
-    out = writable_file(args.out, "--out")
-    text = scene_mjcf(args.robot) if args.format == "mjcf" else robot_urdf(args.robot)
+    cfg = config_from_args(ModelExportArgs, args)
+    out = writable_file(cfg.out, "--out")
+    text = scene_mjcf(cfg.robot) if cfg.format == "mjcf" else robot_urdf(cfg.robot)
     write_atomic(out, text)
     print(out)
     return 0
@@ -148,7 +150,6 @@ def add_bench_parser(sub) -> None:
         "PPO iterations), and their ratios. Prints a table; --json writes the numbers.",
     )
     add_config_args(bench, BenchConfig, choices={"robot": VARIANTS})
-    bench.add_argument("--json", metavar="FILE", help="also write the results as flat JSON")
     bench.set_defaults(func=cmd_bench)
 
 
@@ -166,7 +167,7 @@ def add_play_parser(sub) -> None:
 
 
 def add_model_parser(sub, parser_class) -> None:
-    from scheetah.robot.spec import VARIANTS
+    from scheetah.commands.args import ModelExportArgs, ModelInfoArgs, ModelWriteArgs
 
     model = sub.add_parser("model", help="the robot model: export it, write its files, describe it")
     msub = model.add_subparsers(dest="model_command", required=True, parser_class=parser_class)
@@ -176,20 +177,16 @@ def add_model_parser(sub, parser_class) -> None:
         description="Write one standalone file: MJCF (robot on a floor, loads with "
         "mujoco.MjModel.from_xml_path) or URDF (loads with pybullet.loadURDF).",
     )
-    export.add_argument("--robot", choices=VARIANTS, default="spine", help="robot variant (default: spine)")
-    export.add_argument(
-        "--format", choices=("mjcf", "urdf"), default="mjcf", help="file format (default: mjcf)"
-    )
-    export.add_argument("--out", required=True, help="file to write")
+    add_config_args(export, ModelExportArgs)
     export.set_defaults(func=cmd_model_export)
 
     write = msub.add_parser(
         "write",
         help="regenerate the committed model folders (MJCF, scene, URDF and README per variant)",
     )
-    write.add_argument("--dir", default="models", help="where the model folders go (default: models)")
+    add_config_args(write, ModelWriteArgs)
     write.set_defaults(func=cmd_model_write)
 
     info = msub.add_parser("info", help="print the compiled model's mass, joints and bodies as JSON")
-    info.add_argument("--robot", choices=VARIANTS, default="spine", help="robot variant (default: spine)")
+    add_config_args(info, ModelInfoArgs)
     info.set_defaults(func=cmd_model_info)

@@ -9,7 +9,9 @@ import shutil
 from dataclasses import replace
 from pathlib import Path
 
+from scheetah.commands.args import CurvesArgs, ExportArgs
 from scheetah.commands.train_args import TrainArgs
+from scheetah.config import add_config_args, config_from_args
 from scheetah.errors import UserError
 
 RESUME_FIXED = ("set", "init_from", "init_from_rigid", "num_envs", "seed", "save_interval")
@@ -144,6 +146,7 @@ def cmd_train(parsed: argparse.Namespace) -> int:
 def cmd_export(args: argparse.Namespace) -> int:
     from scheetah.train.run import export_checkpoint, newest_checkpoint
 
+    args = config_from_args(ExportArgs, args)
     run_dir = Path(args.run_dir)
     if not run_dir.is_dir():
         raise UserError(f"{run_dir} is not a run directory")
@@ -174,6 +177,7 @@ def cmd_export(args: argparse.Namespace) -> int:
 def cmd_curves(args: argparse.Namespace) -> int:
     from scheetah.train.curves import milestone_lines, milestones, plot, read_scalars
 
+    args = config_from_args(CurvesArgs, args)
     run_dirs = [Path(d) for d in args.run_dir]
     for run_dir in run_dirs:
         if not (run_dir / "config.json").is_file():
@@ -194,8 +198,6 @@ def cmd_curves(args: argparse.Namespace) -> int:
 
 
 def add_train_parser(sub) -> None:
-    from scheetah.config import add_config_args
-
     train = sub.add_parser(
         "train",
         help="train a task with PPO (rsl-rl) into a run directory; --resume continues one",
@@ -222,9 +224,7 @@ def add_export_parser(sub) -> None:
         "policy.onnx and policy.json (what eval, play and other programs load), the checkpoint, the run's "
         "config.json and commands.txt, and curves.png. This is how policies/<task>-<robot>/ are made.",
     )
-    export_run.add_argument("run_dir", help="a run directory of scheetah train")
-    export_run.add_argument("--checkpoint", help="the model_<it>.pt to export (default: the newest)")
-    export_run.add_argument("--out", required=True, help="the policy folder to write")
+    add_config_args(export_run, ExportArgs)
     export_run.set_defaults(func=cmd_export)
 
 
@@ -237,10 +237,5 @@ def add_curves_parser(sub) -> None:
         "reached it, the policy steps and the training hours it took. Given several runs, plot their "
         "command ceilings against policy steps on one PNG instead.",
     )
-    curves.add_argument(
-        "run_dir", nargs="+", help="a run directory of scheetah train; several: their curricula compared"
-    )
-    curves.add_argument(
-        "--out", help="PNG to write (default: RUN_DIR/curves.png; with several runs curriculum.png)"
-    )
+    add_config_args(curves, CurvesArgs)
     curves.set_defaults(func=cmd_curves)
