@@ -127,21 +127,21 @@ def group(rows: list[dict]) -> list[dict]:
     groups: dict[tuple[str, str], list[dict]] = {}
     for row in rows:
         groups.setdefault((row["recipe"], row["robot"]), []).append(row)
-    out = []
+    out, first = [], {}
     for (recipe, robot), members in groups.items():
         seeds = [m["seed"] for m in members]
         if len(set(seeds)) < len(seeds):
             raise InputError(f"{recipe} {robot}: seed {max(seeds, key=seeds.count)} given twice")
-        keys = list(members[0]["results"])
-        numbers = {k: summarise({m["seed"]: m["results"][k] for m in members}) for k in keys}
-        out.append({"recipe": recipe, "robot": robot, "numbers": numbers})
-    for recipe in dict.fromkeys(r for r, _ in groups):
-        pair = {robot: g for g in out if g["recipe"] == recipe for robot in [g["robot"]]}
-        if {"spine", "rigid"} <= set(pair):
-            key = next(iter(pair["spine"]["numbers"]))
-            by = {r: {int(s): v for s, v in pair[r]["numbers"][key]["by_seed"].items()} for r in pair}
-            if (g := gains(by["spine"], by["rigid"])) is not None:
-                pair["spine"]["gain_over_rigid"] = {"number": key, **g}
+        by_key = {k: {m["seed"]: m["results"][k] for m in members} for k in members[0]["results"]}
+        out.append(
+            {"recipe": recipe, "robot": robot, "numbers": {k: summarise(v) for k, v in by_key.items()}}
+        )
+        first[recipe, robot] = next(iter(by_key.items()))
+    for g in out:
+        if g["robot"] == "spine" and (g["recipe"], "rigid") in first:
+            key, spine = first[g["recipe"], "spine"]
+            if (gain := gains(spine, first[g["recipe"], "rigid"][1])) is not None:
+                g["gain_over_rigid"] = {"number": key, **gain}
     return out
 
 
