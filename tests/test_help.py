@@ -92,3 +92,55 @@ def test_train_flags_are_the_fields_of_train_args():
     train = next(a for a in parser._actions if a.dest == "command").choices["train"]
     dests = {a.dest for a in train._actions} - {"help", "func"}
     assert dests == {f.name for f in dataclasses.fields(TrainArgs)}
+
+
+def _subparser(parser, *names):
+    for name in names:
+        parser = next(a for a in parser._actions if a.dest in ("command", "analysis")).choices[name]
+    return parser
+
+
+def test_analyse_arguments_are_the_fields_of_their_configs():
+    """Each ``scheetah analyse`` subcommand takes exactly its config's fields (and ``--json``), its
+    policy or run as the positional argument, and parses them into that config."""
+    import dataclasses
+    import importlib
+
+    from scheetah.analyse import OutputArgs
+    from scheetah.commands.analyse import ANALYSES
+    from scheetah.config import config_from_args
+
+    parser = build_parser(["analyse"])
+    for name, module in ANALYSES.items():
+        mod = importlib.import_module(module)
+        sub = _subparser(parser, "analyse", name)
+        configs = [v for v in vars(mod).values() if dataclasses.is_dataclass(v) and v.__module__ == module]
+        fields = {f.name for c in (*configs, OutputArgs) for f in dataclasses.fields(c)}
+        dests = {a.dest for a in sub._actions} - {"help"}
+        assert dests == fields, name
+        assert [a.dest for a in sub._actions if not a.option_strings][:1] in (
+            ["policy"],
+            ["run"],
+            ["policies"],
+        )
+
+    from scheetah.analyse.noise import NoiseConfig
+    from scheetah.analyse.tracking import TrackingConfig
+
+    args = parser.parse_args(["analyse", "tracking", "a", "b", "--vx", "1.5", "--json", "o.json"])
+    cfg = config_from_args(TrackingConfig, args)
+    assert (cfg.policies, cfg.vx, args.json) == (("a", "b"), 1.5, "o.json")
+    cfg = config_from_args(NoiseConfig, parser.parse_args(["analyse", "noise", "RUN"]))
+    assert (cfg.run, cfg.checkpoint, cfg.vx) == ("RUN", None, 2.4)
+    args = parser.parse_args(["analyse", "offsets", "P", "--vx", "2", "0", "yaw_spine=-0.4"])
+    assert (args.policy, args.vx, args.sets) == ("P", 2.0, ["0", "yaw_spine=-0.4"])
+
+
+@pytest.mark.parametrize(
+    "argv", [["analyse", "tracking"], ["analyse", "noise"], ["curves"], ["eval", "seeds"]]
+)
+def test_a_missing_positional_is_a_usage_error(argv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        build_parser(argv).parse_args(argv)
+    assert exc.value.code == 2
+    assert "the following arguments are required" in capsys.readouterr().err

@@ -56,10 +56,11 @@ def add_config_args(
     """One ``--field-name`` option per dataclass field, help from the field's docstring.
 
     A field's ``metadata`` may name its ``choices``, its ``metavar``, ``required``, ``positional``
-    (an optional positional argument: one or more for a ``tuple[str, ...]``, exactly one when
-    required) and ``switch`` (a bool given as ``--flag`` alone: an action, no ``--no-flag``); a
-    ``tuple[str, ...]`` field is otherwise an option given once per item; a field whose default is
-    None says its real default in its docstring (the task's, the run's)."""
+    (a positional argument: for a ``tuple[str, ...]`` one or more when required, any number
+    otherwise; for one value exactly one when required, an optional one otherwise) and ``switch``
+    (a bool given as ``--flag`` alone: an action, no ``--no-flag``); a ``tuple[str, ...]`` field
+    is otherwise an option given once per item; a field whose default is None says its real
+    default in its docstring (the task's, the run's)."""
     choices = choices or {}
     docs = field_docs(cls)
     hints = typing.get_type_hints(cls)
@@ -81,11 +82,13 @@ def add_config_args(
             kw["type"] = kind
         if repeated:
             kw["action"], kw["default"] = "append", None
-        if meta.get("positional"):  # a repeated one takes one or more values, a required one one
+        if meta.get("positional"):
             kw.pop("metavar")
             if repeated:
                 kw["action"] = "store"
-            nargs = "+" if repeated else None if meta.get("required") else "?"
+                nargs = "+" if meta.get("required") else "*"
+            else:
+                nargs = None if meta.get("required") else "?"
             parser.add_argument(f.name, nargs=nargs, **kw)
         else:
             parser.add_argument("--" + f.name.replace("_", "-"), required=bool(meta.get("required")), **kw)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import json
 from collections.abc import Callable
+from dataclasses import dataclass, field
 
 
 def write_json(result: dict, path: str | None) -> None:
@@ -34,16 +35,23 @@ def measured(cls: type, measure: Callable, args: argparse.Namespace, **overrides
         raise UserError(str(exc)) from None
 
 
+@dataclass(frozen=True)
+class OutputArgs:
+    """What every analysis writes besides its printout (not part of the measurement's config)."""
+
+    json: str | None = field(default=None, metadata={"metavar": "FILE"})
+    """also write the numbers as JSON"""
+
+
 def add_analysis(asub, name: str, cls: type, func: Callable, help: str, description: str,
-                 positional: str = "policy", positional_help: str = "a policy folder or a run directory",
-                 **positional_kw) -> argparse.ArgumentParser:  # fmt: skip
-    """The subcommand ``name``: its positional argument, one option per field of ``cls`` and
-    ``--json FILE``, run by ``func``."""
+                 extra: tuple[type, ...] = ()) -> argparse.ArgumentParser:  # fmt: skip
+    """The subcommand ``name``: one argument per field of ``cls`` (its policy or run a positional
+    one, by the field's metadata), then those of each ``extra`` dataclass and ``--json FILE``, run by
+    ``func``."""
     from scheetah.config import add_config_args
 
     parser = asub.add_parser(name, help=help, description=description)
-    parser.add_argument(positional, help=positional_help, **positional_kw)
-    add_config_args(parser, cls, skip=(positional,))
-    parser.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
+    for klass in (cls, *extra, OutputArgs):
+        add_config_args(parser, klass)
     parser.set_defaults(func=func)
     return parser

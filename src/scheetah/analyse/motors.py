@@ -60,7 +60,7 @@ import contextlib
 import dataclasses
 import math
 from collections.abc import Iterator
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from scheetah import checks as C
@@ -85,7 +85,7 @@ class MotorsConfig(C.Checked):
         "leg_torque": C.between(0, 1000, open_low=True),
     }
 
-    policy: str = ""
+    policy: str = field(default="", metadata={"positional": True, "required": True})
     """A policy folder (policies/gallop-spine) or a run directory."""
     vx: float = 8.0
     """Forward command, m/s."""
@@ -350,5 +350,4 @@ def add_parser(asub, parser_class) -> None:
         "motors' stall torque raised one at a time, and prints the speed and stride frequency at the end "
         "of the hold. A limit whose raising speeds the robot up is one the policy runs into. --power adds "
         "each joint group's load, --mode the free-floating pitch-spine mode.",
-        positional_help="a policy folder (policies/gallop-spine) or a run directory",
     )  # fmt: skip

@@ -19,7 +19,7 @@ from __future__ import annotations
 import contextlib
 import io
 import math
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 
 import torch
 
@@ -38,10 +38,10 @@ class NoiseConfig(C.Checked):
         "seed": C.non_negative,
     }
 
-    run: str = ""
+    run: str = field(default="", metadata={"positional": True, "required": True})
     """A training run directory (its config.json builds the env)."""
-    checkpoint: str = ""
-    """Its ``model_N.pt`` to measure (empty: the run's newest)."""
+    checkpoint: str | None = None
+    """Its model_N.pt to measure (default: the run's newest)."""
     vx: float = 2.4
     """Forward command of every robot, m/s."""
     robots: int = 256
@@ -126,7 +126,7 @@ def cmd_noise(args) -> int:
     from scheetah.analyse import write_json
     from scheetah.config import config_from_args
 
-    cfg = config_from_args(NoiseConfig, args, run=args.run, checkpoint=args.checkpoint or "")
+    cfg = config_from_args(NoiseConfig, args)
     result = measure(cfg)
     print(f"noise std: {result['noise_std']}")
     print(f"mean actions:  {result['mean_falls_per_robot_minute']:.3f} falls per robot-minute")
@@ -137,18 +137,13 @@ def cmd_noise(args) -> int:
 
 def add_parser(asub, parser_class) -> None:
     """``scheetah analyse noise``."""
-    from scheetah.config import add_config_args
+    from scheetah.analyse import add_analysis
 
-    noise = asub.add_parser(
-        "noise",
+    add_analysis(
+        asub, "noise", NoiseConfig, cmd_noise,
         help="falls per robot-minute of a checkpoint in its training env, mean action against its noise",
         description="The run's training env, every robot at one forward command: falls per robot-minute "
         "with the checkpoint's mean action and, from the same resets, with its exploration noise. A "
         "policy that tracks well when evaluated can still hold its curriculum back by falling under its "
         "own noise (the curriculum scores the noisy training rollouts).",
-    )
-    noise.add_argument("run", help="a training run directory")
-    noise.add_argument("--checkpoint", help="its model_N.pt (default: the newest)")
-    add_config_args(noise, NoiseConfig, skip=("run", "checkpoint"))
-    noise.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
-    noise.set_defaults(func=cmd_noise)
+    )  # fmt: skip

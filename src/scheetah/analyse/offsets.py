@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 from scheetah import checks as C
 from scheetah.robot import spec
@@ -92,8 +92,8 @@ class OffsetsConfig(C.Checked):
         "seed": C.non_negative,
     }
 
-    policy: str = ""
-    """Policy folder or run directory (empty: the shipped policies/turn-spine/)."""
+    policy: str = field(default="", metadata={"positional": True, "required": True})
+    """A turn policy folder (policies/turn-spine) or a run directory."""
     offsets: str = "0"
     """Offset sets separated by ';', each 0 or JOINT=RAD[,JOINT=RAD...] (rad added to the joint's
     target), e.g. "0;yaw_spine=-0.4"."""
@@ -201,6 +201,14 @@ def line(row: dict, trials: int) -> str:
     )
 
 
+@dataclass(frozen=True)
+class OffsetSets:
+    """The offset sets given as arguments after the policy, instead of ``--offsets``."""
+
+    sets: tuple[str, ...] = field(default=(), metadata={"positional": True})
+    """offset sets, each JOINT=RAD[,JOINT=RAD...] or 0 (none)"""
+
+
 def cmd_offsets(args) -> int:
     from scheetah.analyse import write_json
     from scheetah.config import config_from_args
@@ -229,16 +237,13 @@ def add_parser(asub, parser_class) -> None:
     from scheetah.analyse import add_analysis
 
     offsets = add_analysis(
-        asub, "offsets", OffsetsConfig, cmd_offsets,
+        asub, "offsets", OffsetsConfig, cmd_offsets, extra=(OffsetSets,),
         help="a turn with fixed offsets added to joints' targets: yaw rate, forward speed and v·ω",
         description="Drives a turn policy at one command (eval turn's ramp and hold) once per offset "
         "set, each offset (rad) added to its joint's target at every control step, and prints the mean "
         "yaw rate, forward speed and their product over the last window_s: what a joint would do for "
         "the turn if the policy used it more. A set is 0 (the policy as it is) or JOINT=RAD[,JOINT=RAD].",
     )  # fmt: skip
-    offsets.add_argument(
-        "sets", nargs="*", metavar="JOINT=RAD", help="offset sets, each JOINT=RAD[,JOINT=RAD...] or 0 (none)"
-    )
     offsets.set_defaults(offsets=None)  # None: not given, so sets may be arguments
     _gather_sets(offsets)
 

@@ -15,7 +15,7 @@ with the torque that armature would take at it, as a share of the motor's stall 
 from __future__ import annotations
 
 import copy
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from scheetah import checks as C
@@ -42,7 +42,7 @@ class PhysicsConfig(C.Checked):
         "friction": C.between(0, 5, open_low=True),
     }
 
-    policy: str = ""
+    policy: str = field(default="", metadata={"positional": True, "required": True})
     """A policy folder (policies/gallop-spine) or a run directory."""
     vx: float = 8.0
     """Forward command, m/s."""
@@ -162,5 +162,4 @@ def add_parser(asub, parser_class) -> None:
         "each --armature (and --physics-dt, if given), and prints each run's speed over its second half, "
         "falls, diverged simulations, and each leg joint's 90th-percentile acceleration with the share "
         "of the motor's stall torque that the armature would take at it.",
-        positional_help="a policy folder (policies/gallop-spine) or a run directory",
     )  # fmt: skip

@@ -23,7 +23,7 @@ worth about a hundredth of what its weight suggests."""
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from scheetah import checks as C
@@ -41,7 +41,7 @@ class RewardsConfig(C.Checked):
         "window_s": C.all_of(C.positive, C.than_field("<=", "hold_s")),
     }
 
-    policy: str = ""
+    policy: str = field(default="", metadata={"positional": True, "required": True})
     """A policy folder with its run's config.json (policies/gallop-spine), or a run directory."""
     vx: str = "8.0"
     """Forward commands, m/s, comma-separated: one rollout each."""
@@ -170,5 +170,4 @@ def add_parser(asub, parser_class) -> None:
         "terms and weights of the run that trained it (the folder's config.json), and prints each term's "
         "reward per second over the end of the hold (the unit of Episode_Reward/<term> in TensorBoard), "
         "with the total, the speed and the velocity error the tracking kernel scores.",
-        positional_help="a policy folder with its run's config.json, or a run directory",
     )  # fmt: skip

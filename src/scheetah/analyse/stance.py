@@ -40,7 +40,7 @@ feet (less 1.1-2.4 of rear-trunk motion).
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING
 
 from scheetah import checks as C
@@ -70,7 +70,7 @@ class StanceConfig(C.Checked):
         "seed": C.non_negative,
     }
 
-    policy: str = ""
+    policy: str = field(default="", metadata={"positional": True, "required": True})
     """A gallop policy folder (policy.onnx + policy.json) or a run directory."""
     vx: float = 8.0
     """Forward command, m/s."""
@@ -184,5 +184,4 @@ def add_parser(asub, parser_class) -> None:
         "foot's forward velocity J q̇ by joint: CoM = legs + spine - trunk + slip, where legs and spine "
         "are how fast those joints sweep the foot backward, trunk the free joint's part less the CoM's "
         "speed, slip the foot's own speed. Prints each leg's means over its stance samples.",
-        positional_help="a gallop policy folder (policy.onnx + policy.json) or run directory",
     )  # fmt: skip

@@ -23,7 +23,7 @@ what the noise costs it.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from scheetah import checks as C
@@ -55,7 +55,7 @@ class TrackingConfig(C.Checked):
         "seed": C.non_negative,
     }
 
-    policies: tuple[str, ...] = ()
+    policies: tuple[str, ...] = field(default=(), metadata={"positional": True, "required": True})
     """Policy folders or run directories, each with a model_*.pt (or a run's)."""
     vx: float = 0.3
     """Forward command, m/s."""
@@ -228,7 +228,7 @@ def cmd_tracking(args) -> int:
     from scheetah.analyse import write_json
     from scheetah.config import config_from_args
 
-    cfg = config_from_args(TrackingConfig, args, policies=tuple(args.policies))
+    cfg = config_from_args(TrackingConfig, args)
     result = measure(cfg, report=lambda row: print("\n".join(lines(row)), flush=True))
     write_json(result, args.json)
     return 0
@@ -245,6 +245,4 @@ def add_parser(asub, parser_class) -> None:
         "and with its checkpoint's Gaussian action noise (clamped into its run's noise floors and cap, as "
         "training samples it), and prints the yaw-tracking reward exp(-(w*-w)^2/0.8^2), the yaw rate's "
         "mean, spread and jitter after settle_s: the curriculum scores the noisy training rollouts.",
-        positional="policies", nargs="+",
-        positional_help="policy folders or run directories (with a model_*.pt)",
     )  # fmt: skip

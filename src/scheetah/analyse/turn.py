@@ -49,7 +49,7 @@ turn and the inner front foot (FL) is down a fifth of the time.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING
 
 from scheetah import checks as C
@@ -85,7 +85,7 @@ class TurnAnalysisConfig(C.Checked):
         "seed": C.non_negative,
     }
 
-    policy: str = ""
+    policy: str = field(default="", metadata={"positional": True, "required": True})
     """A policy folder (policy.onnx + policy.json) or a run directory."""
     vx: float = 1.0
     """Forward command, m/s."""

@@ -59,7 +59,7 @@ class ExportArgs(C.Checked):
 class CurvesArgs(C.Checked):
     """``scheetah curves``."""
 
-    run_dir: tuple[str, ...] = field(default=(), metadata={"positional": True})
+    run_dir: tuple[str, ...] = field(default=(), metadata={"positional": True, "required": True})
     """a run directory of scheetah train; several: their curricula compared"""
     out: str | None = None
     """PNG to write (default: RUN_DIR/curves.png; with several runs curriculum.png)"""

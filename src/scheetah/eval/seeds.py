@@ -28,7 +28,7 @@ class SeedsConfig(BackendOptions):
 
     RULES = {**BACKEND_RULES, "trials": C.non_negative}
 
-    runs: tuple[str, ...] = field(default=(), metadata={"positional": True})
+    runs: tuple[str, ...] = field(default=(), metadata={"positional": True, "required": True})
     """Recipe run directories (each with policy/training.json, as scheetah train --recipe writes
     them) or policy folders holding training.json."""
     trials: int = 0
