@@ -194,6 +194,32 @@ def test_evaluators_act_on_the_mean_and_store_its_log_prob():
     at_mean = -(std.log() + 0.5 * math.log(2 * math.pi)).sum(dim=1)  # a Gaussian's log-density at its mean
     torch.testing.assert_close(runner.alg.transition.actions_log_prob[6:], at_mean)
     runner.learn(2)  # trains on
+    # the last update's advantages: none for the evaluators, normalised ones (mean 0, std 1 over the
+    # whole batch before the evaluators' were zeroed) for the others
+    adv = runner.alg.storage.advantages
+    assert adv.shape[1] == 8 and (adv[:, 6:] == 0).all()
+    assert adv[:, :6].abs().gt(0).all()
+
+
+def test_evaluators_add_nothing_to_the_policy_gradient():
+    """The surrogate loss over the evaluators' transitions alone has no gradient (their advantages
+    are zero), while the others' does: the evaluators cannot pull the noise toward zero."""
+    from scheetah.tasks import make_task
+    from scheetah.train.run import Runner
+
+    cfg = tiny(make_task("gallop", "rigid"), env__commands__curriculum_evaluators=0.25)
+    runner = Runner(LocomotionEnv(cfg.env), cfg, log_dir=None)
+    runner.learn(1)
+    st, actor = runner.alg.storage, runner.alg.actor
+    std = actor.distribution.std_param
+    for rows, moved in ((slice(6, 8), False), (slice(0, 6), True)):
+        obs = st.observations[:, rows].flatten(0, 1)
+        actions = st.actions[:, rows].flatten(0, 1)
+        actor(obs, stochastic_output=True)  # builds the distribution at these observations
+        log_prob = actor.get_output_log_prob(actions)
+        loss = -(st.advantages[:, rows].flatten() * torch.exp(log_prob - log_prob.detach())).mean()
+        (grad,) = torch.autograd.grad(loss, std, allow_unused=True)
+        assert (grad is not None and grad.abs().max() > 0) == moved
 
 
 def test_edge_share_draws_that_share_of_forward_targets_from_the_top_of_the_range():
@@ -233,3 +259,33 @@ def test_edge_scores_count_the_segments_at_the_top_of_the_range_alone():
     )
     assert scorer.counts == {"lin": 2, "ang": 4}
     assert scorer.sums["lin"] / scorer.counts["lin"] == pytest.approx(0.8)
+
+
+def test_a_range_waits_for_its_minimum_count_of_scores():
+    """``curriculum_min_scores=3``, segments scored one per iteration at 0.9, 0.9, then 0.5 (of
+    10 s each, threshold 0.8): the first two iterations decide nothing, the third decides on the
+    mean of all three (0.767 < 0.8: no growth), and with 0.9 instead of 0.5 (mean 0.9) it
+    grows. With the default minimum of 1 the first 0.9 alone grows it."""
+    from scheetah.mdp.commands import CommandConfig
+    from scheetah.mdp.curriculum import CurriculumScorer
+
+    weights = {"track_lin_vel_xy_exp": 1.0, "track_ang_vel_z_exp": 1.0}
+
+    def fractions(scores: list[float], minimum: int) -> list[float]:
+        cfg = CommandConfig(curriculum=True, curriculum_min_scores=minimum, curriculum_fresh_scores=False)
+        scorer = CurriculumScorer(cfg, 1, episode_length_s=20.0, dt=0.02)
+        out = []
+        for score in scores:
+            zero = {k: torch.zeros(1) for k in weights}
+            scorer.open(torch.arange(1), torch.zeros(1), zero)
+            gained = {k: torch.tensor([10.0 * score]) for k in weights}
+            scorer.close(torch.arange(1), torch.full((1,), 10.0), gained, weights)
+            scorer.update(weights)
+            out.append(round(scorer.state.lin_fraction, 6))
+        return out
+
+    assert fractions([0.9, 0.9, 0.5], 3) == [0.1, 0.1, 0.1]
+    assert fractions([0.9, 0.9, 0.9], 3) == [0.1, 0.1, 0.2]
+    assert fractions([0.9, 0.9, 0.5], 1) == [0.2, 0.3, 0.3]
+    with pytest.raises(ValueError, match="curriculum_min_scores"):
+        CommandConfig(curriculum_min_scores=0)

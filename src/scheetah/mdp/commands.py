@@ -32,6 +32,7 @@ class CommandConfig(C.Checked):
         "lin_threshold": C.between(0, 1),
         "ang_threshold": C.between(0, 1),
         "curriculum_evaluators": C.between(0, 1),
+        "curriculum_min_scores": C.at_least(1),
         "edge_share": C.between(0, 1),
         "edge_width": C.between(0, 1),
     }
@@ -80,7 +81,8 @@ class CommandConfig(C.Checked):
     """Share of the robots (the last of the batch) that act on the policy's mean action in training
     rollouts, without exploration noise; above 0 the curriculum scores their segments alone, so
     the ranges grow with what the policy can do rather than with what its noise lets it do. Their
-    transitions still enter PPO's batch (at the mean, they pull the noise down a little)."""
+    transitions train the critic but not the policy (their advantages are zero:
+    ``train.noise.act_on_the_mean``)."""
     edge_width: float = 0.25
     """The top of the forward range, as a share of its current ceiling: targets from
     (1 - edge_width) × ceiling up to the ceiling (``edge_share``, ``curriculum_edge``)."""
@@ -93,6 +95,11 @@ class CommandConfig(C.Checked):
     Over the whole range, a policy that tracks up to 5 m/s and falls short above scores over 0.8
     at a 6.4 m/s ceiling (most targets are ones it tracks); at the top, the ceiling grows only
     where the policy runs it. The yaw range is scored as before."""
+    curriculum_min_scores: int = 1
+    """Scored segments (or episodes) a range's score needs before it decides whether the range
+    grows; with fewer, the scores wait for the next iteration's. With ``curriculum_evaluators`` a
+    tenth of 1024 robots ends about 2.5 forward-edge segments an iteration, and one lucky
+    iteration over the threshold would grow the range on two or three samples."""
     lin_threshold: float = 0.8
     """Linear range grows while the mean episodic linear tracking reward exceeds this share of its
     maximum."""

@@ -85,20 +85,24 @@ class CurriculumScorer:
             self.counts[key] += int(scored.sum())
 
     def update(self, weights: dict[str, float]) -> dict[str, float]:
-        """Grow the ranges from the segments scored since the last call (once per training
-        iteration); the curriculum's state for logging, with each range's score when scored."""
+        """Grow the ranges from the segments scored since the last decision (called once per
+        training iteration; a range with fewer than ``curriculum_min_scores`` scored segments waits
+        and keeps them for the next call); the curriculum's state for logging, with each range's
+        score when scored."""
         c = self.cfg
         scores: dict[str, float | None] = {}
         if c.curriculum:
             for key, term in TRACKING:
                 n = self.counts[key]
-                scores[key] = self.sums[key] / n if weights.get(term, 0.0) and n else None
+                enough = n >= max(1, c.curriculum_min_scores)
+                scores[key] = self.sums[key] / n if weights.get(term, 0.0) and enough else None
             before = (self.state.lin_fraction, self.state.ang_fraction)
             self.state.update(c, scores["lin"], scores["ang"])
             self.epoch["lin"] += int(self.state.lin_fraction != before[0])
             self.epoch["ang"] += int(self.state.ang_fraction != before[1])
-        self.sums = {"lin": 0.0, "ang": 0.0}
-        self.counts = {"lin": 0, "ang": 0}
+        for key in ("lin", "ang"):
+            if not c.curriculum or scores[key] is not None or self.counts[key] == 0:
+                self.sums[key], self.counts[key] = 0.0, 0
         logged = {
             "Curriculum/lin_fraction": self.state.lin_fraction,
             "Curriculum/ang_fraction": self.state.ang_fraction,

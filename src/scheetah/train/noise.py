@@ -57,7 +57,12 @@ def cap_noise(runner: OnPolicyRunner, cap: float) -> None:
 def act_on_the_mean(runner: OnPolicyRunner, rows: torch.Tensor) -> None:
     """Robots ``rows`` (a boolean mask) act on the policy's mean action in training rollouts: the
     curriculum's evaluators (``commands.curriculum_evaluators``). Their stored log-probabilities are
-    those of the actions they took, so PPO's ratios stay consistent."""
+    those of the actions they took, so PPO's ratios stay consistent, and their advantages are set
+    to zero after normalisation, so that they add nothing to the policy's surrogate loss: with
+    them in it, every evaluator transition (the mean, and mostly better than average since no noise
+    spoils it) pulls the noise toward zero. Measured on a gallop spine run resumed at iteration 988
+    with a tenth of its robots as evaluators: the policy's entropy fell from -2.8 to -7.3 in 70
+    iterations where before it fell by 0.015 per iteration. The critic still learns from them."""
     alg = runner.alg
     act = alg.act
     rows = rows.to(runner.device)
@@ -68,4 +73,13 @@ def act_on_the_mean(runner: OnPolicyRunner, rows: torch.Tensor) -> None:
         alg.transition.actions_log_prob = alg.actor.get_output_log_prob(actions).detach()
         return actions
 
+    compute_returns = alg.compute_returns
+
+    def compute_returns_without_evaluators(obs):
+        compute_returns(obs)
+        if alg.normalize_advantage_per_mini_batch:
+            raise TrainError("curriculum evaluators need the advantages normalised over the whole batch")
+        alg.storage.advantages[:, rows] = 0.0  # (steps, robots, 1)
+
     alg.act = act_with_evaluators
+    alg.compute_returns = compute_returns_without_evaluators
