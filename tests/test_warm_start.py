@@ -177,3 +177,29 @@ def test_the_noise_cap_holds_the_std_under_it_and_leaves_it_free_to_fall(tmp_pat
     runner.learn(3)
     assert (std <= 0.3 + 1e-7).all() and std.requires_grad
     assert (std < 0.3 - 1e-4).any()  # the gradient reaches it: some joint's noise came down
+
+
+def test_init_curriculum_starts_at_the_checkpoints_ranges(finished_run, tmp_path):
+    """With init_curriculum=true the new run's curriculum starts at the fractions saved in the
+    checkpoint it starts from (here set to 0.6 forward and 0.3 yaw), without it at curriculum_start
+    (0.1); a checkpoint without a curriculum is refused in one line."""
+    from scheetah import checkpoint
+
+    src = checkpoint.load(newest_checkpoint(finished_run))
+    src["infos"]["curriculum"] = {"lin_fraction": 0.6, "ang_fraction": 0.3}
+    checkpoint.save(src, tmp_path / "model_3.pt")
+    reached, start = {}, str(tmp_path / "model_3.pt")
+    for name, extra in (("carried", ["--set", "init_curriculum=true"]), ("fresh", [])):
+        proc = scheetah("train", "gallop", *TINY, "--iterations", "1", "--init-from", start,
+                        "--log-dir", name, *extra, cwd=tmp_path)  # fmt: skip
+        assert proc.returncode == 0, proc.stderr[-1500:]
+        run = tmp_path / run_dir_of(proc.stdout)
+        reached[name] = torch.load(run / "model_0.pt", weights_only=True)["infos"]["curriculum"]
+    assert (reached["carried"]["lin_fraction"], reached["carried"]["ang_fraction"]) == (0.6, 0.3)
+    assert reached["fresh"]["lin_fraction"] == pytest.approx(0.1)
+    del src["infos"]["curriculum"]
+    checkpoint.save(src, tmp_path / "model_4.pt")
+    start = str(tmp_path / "model_4.pt")
+    bad = scheetah("train", "gallop", *TINY, "--iterations", "1", "--init-from", start,
+                   "--set", "init_curriculum=true", "--log-dir", "runs3", cwd=tmp_path)  # fmt: skip
+    assert bad.returncode == 2 and "holds no curriculum" in bad.stderr.strip().splitlines()[-1]

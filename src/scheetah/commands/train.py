@@ -61,8 +61,11 @@ def _warm_start_config(cfg, args: TrainArgs):
         raise UserError("give one of --init-from and --init-from-rigid")
     if cfg.init_optimizer and not args.resume and not args.init_from:
         raise UserError("init_optimizer=true takes --init-from's optimizer: give --init-from")
-    if cfg.init_optimizer and args.init_from_rigid:
-        raise UserError("init_optimizer=true needs --init-from (same robot), not --init-from-rigid")
+    if cfg.init_curriculum and not args.resume and not args.init_from:
+        raise UserError("init_curriculum=true takes --init-from's curriculum: give --init-from")
+    for name in ("init_optimizer", "init_curriculum"):
+        if getattr(cfg, name) and args.init_from_rigid:
+            raise UserError(f"{name}=true needs --init-from (same robot), not --init-from-rigid")
     if args.init_from_rigid:
         if cfg.env.robot != "spine":
             raise UserError("--init-from-rigid starts a --robot spine run; a rigid run takes --init-from")

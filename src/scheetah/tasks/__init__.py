@@ -47,6 +47,12 @@ class TaskConfig(C.Checked):
     rate the adaptive schedule holds late in a gallop run). Set with ``--set init_optimizer=true``.
     Three ``--init-from`` runs from one 6.08 m/s gallop fell to about 4.5 m/s within 25
     iterations while ``--resume`` of the same checkpoint kept 5.98."""
+    init_curriculum: bool = False
+    """With ``init_from`` (same robot): also start the command curriculum where that run's
+    checkpoint had it (its forward and yaw ranges' fractions), so that a stage that changes the
+    conditions of an earlier stage's task (a gallop taken onto slippery floors, bumps and latency)
+    starts at the ranges its policy already runs instead of climbing again from
+    ``curriculum_start``. Set with ``--set init_curriculum=true``."""
     init_from_rigid: bool = False
     """``init_from`` is a rigid-trunk checkpoint starting a spine run (``train.transplant``): the
     rigid networks' weights for every input and output the two robots share, zero weight on the

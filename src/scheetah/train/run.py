@@ -204,6 +204,15 @@ def warm_start(runner: Runner, path: Path, cfg: TaskConfig | None = None) -> Non
         runner.alg.load(loaded, {"actor": True, "critic": True, "optimizer": optimizer}, True)
     except Exception as exc:  # noqa: BLE001
         raise TrainError(f"init_from {path} does not fit this run: {type(exc).__name__}") from None
+    if cfg is not None and cfg.init_curriculum and not cfg.init_from_rigid:
+        reached = (loaded.get("infos") or {}).get("curriculum")
+        if not isinstance(reached, dict):
+            raise TrainError(f"init_curriculum=true: {path} holds no curriculum")
+        for key in ("lin_fraction", "ang_fraction"):
+            value = reached.get(key)
+            if not isinstance(value, int | float) or not 0.0 < value <= 1.0:
+                raise TrainError(f"init_curriculum=true: {path} holds no curriculum {key} in (0, 1]")
+            setattr(env.curriculum, key, float(value))
 
 
 # --- the loop -------------------------------------------------------------------------------------
