@@ -1,10 +1,9 @@
 """``scheetah train``: a run directory, rsl-rl's OnPolicyRunner, atomic checkpoints, resume, export.
 
 A run directory holds ``config.json`` (the resolved config), TensorBoard events, ``model_<it>.pt``
-checkpoints (written to a temporary file, then renamed) and, at the end, ``exported/policy.onnx``
-with ``exported/policy.json``. A checkpoint carries, besides rsl-rl's networks and optimizer, the
-curriculum state, the adaptive learning rate and every random generator, so that ``--resume``
-continues where the run stopped.
+checkpoints (written to a temporary file, then renamed) and at the end ``exported/policy.onnx``
+and ``policy.json``. A checkpoint carries, besides rsl-rl's networks and optimizer, the curriculum,
+the adaptive learning rate and every random generator: ``--resume`` goes on where the run stopped.
 """
 
 from __future__ import annotations
@@ -186,8 +185,8 @@ def load_init(path: Path, robot: str, flag: str = "--init-from") -> tuple[Path, 
 
 
 def warm_start(runner: Runner, path: Path, cfg: TaskConfig | None = None) -> None:
-    """Start ``runner``'s networks from another run's checkpoint of the same robot (``init_from``),
-    or of the rigid twin for a spine run (``init_from_rigid``)."""
+    """Start ``runner``'s networks from another run's checkpoint of the same robot (``init_from``;
+    its optimizer and curriculum too if asked), or of the rigid twin (``init_from_rigid``)."""
     env: LocomotionEnv = runner.env  # type: ignore[assignment]
     if cfg is not None and cfg.init_from_rigid:
         from scheetah.train.transplant import rigid_to_spine
@@ -205,14 +204,11 @@ def warm_start(runner: Runner, path: Path, cfg: TaskConfig | None = None) -> Non
     except Exception as exc:  # noqa: BLE001
         raise TrainError(f"init_from {path} does not fit this run: {type(exc).__name__}") from None
     if cfg is not None and cfg.init_curriculum and not cfg.init_from_rigid:
-        reached = (loaded.get("infos") or {}).get("curriculum")
-        if not isinstance(reached, dict):
-            raise TrainError(f"init_curriculum=true: {path} holds no curriculum")
-        for key in ("lin_fraction", "ang_fraction"):
-            value = reached.get(key)
-            if not isinstance(value, int | float) or not 0.0 < value <= 1.0:
-                raise TrainError(f"init_curriculum=true: {path} holds no curriculum {key} in (0, 1]")
-            setattr(env.curriculum, key, float(value))
+        reached = (loaded.get("infos") or {}).get("curriculum") or {}
+        values = [reached.get(key) for key in ("lin_fraction", "ang_fraction")]
+        if not all(isinstance(v, int | float) and 0.0 < v <= 1.0 for v in values):
+            raise TrainError(f"init_curriculum=true: {path} holds no curriculum (fractions in (0, 1])")
+        env.curriculum.lin_fraction, env.curriculum.ang_fraction = map(float, values)
 
 
 # --- the loop -------------------------------------------------------------------------------------
