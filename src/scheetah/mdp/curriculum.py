@@ -94,14 +94,14 @@ class CurriculumScorer:
         if c.curriculum:
             for key, term in TRACKING:
                 n = self.counts[key]
-                enough = n >= max(1, c.curriculum_min_scores)
+                enough = n >= c.curriculum_min_scores
                 scores[key] = self.sums[key] / n if weights.get(term, 0.0) and enough else None
             before = (self.state.lin_fraction, self.state.ang_fraction)
             self.state.update(c, scores["lin"], scores["ang"])
             self.epoch["lin"] += int(self.state.lin_fraction != before[0])
             self.epoch["ang"] += int(self.state.ang_fraction != before[1])
         for key in ("lin", "ang"):
-            if not c.curriculum or scores[key] is not None or self.counts[key] == 0:
+            if not 0 < self.counts[key] < c.curriculum_min_scores:  # else its scores wait for more
                 self.sums[key], self.counts[key] = 0.0, 0
         logged = {
             "Curriculum/lin_fraction": self.state.lin_fraction,

@@ -64,6 +64,8 @@ def act_on_the_mean(runner: OnPolicyRunner, rows: torch.Tensor) -> None:
     with a tenth of its robots as evaluators: the policy's entropy fell from -2.8 to -7.3 in 70
     iterations where before it fell by 0.015 per iteration. The critic still learns from them."""
     alg = runner.alg
+    if alg.normalize_advantage_per_mini_batch:
+        raise TrainError("curriculum evaluators need the advantages normalised over the whole batch")
     act = alg.act
     rows = rows.to(runner.device)
 
@@ -77,8 +79,6 @@ def act_on_the_mean(runner: OnPolicyRunner, rows: torch.Tensor) -> None:
 
     def compute_returns_without_evaluators(obs):
         compute_returns(obs)
-        if alg.normalize_advantage_per_mini_batch:
-            raise TrainError("curriculum evaluators need the advantages normalised over the whole batch")
         alg.storage.advantages[:, rows] = 0.0  # (steps, robots, 1)
 
     alg.act = act_with_evaluators
