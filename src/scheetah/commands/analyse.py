@@ -18,6 +18,7 @@ ANALYSES: dict[str, str] = {
     "offsets": "scheetah.analyse.offsets",
     "tracking": "scheetah.analyse.tracking",
     "physics": "scheetah.analyse.physics",
+    "score": "scheetah.analyse.score",
 }
 """Subcommand name -> the module that implements it."""
 
