@@ -19,6 +19,8 @@ def test_bench_writes_flat_json(tmp_path, capsys):
     assert result["ceiling"] == max(result["ceiling_rollout"], result["ceiling_batch"])
     assert result["env/ceiling"] == result["env"] / result["ceiling"]
     assert result["env/naive"] == result["env"] / result["naive"]
+    # the env's physics alone runs faster than the whole env step, which adds the env's own work
+    assert result["env"] < result["env_physics"] and result["env/env_physics"] < 1
     printed = capsys.readouterr().out
     assert "env/ceiling" in printed and "physics steps/s" in printed
 

@@ -110,6 +110,16 @@ class _Rows:
             self._env_step()
         self.snapshot = self.env.sim.batch.state.copy()
         self.model = self.env.sim.model
+        self._physics_s, self._physics_steps, self.env_physics = 0.0, 0, 0.0
+        self._step_physics = self.env.sim.step
+        self.env.sim.step = self._timed_physics
+
+    def _timed_physics(self):
+        start = time.perf_counter()
+        rec = self._step_physics()
+        self._physics_s += time.perf_counter() - start
+        self._physics_steps += self.n * self.env.cfg.decimation
+        return rec
 
     def _env_step(self) -> int:
         self.env.step(torch.randn(self.n, self.env.num_actions, generator=self.gen) * 0.5)
@@ -119,9 +129,18 @@ class _Rows:
         self.env.sim.batch.state[:] = self.snapshot
 
     def env_rate(self, seconds: float) -> float:
-        """The full environment step with random actions (randomisation, resets, all of it)."""
+        """The full environment step with random actions (randomisation, resets, all of it). The
+        time its physics call takes is kept apart (``env_physics``: the same steps over that time
+        alone), to tell the env's own work from what the physics loses inside the env."""
         self.restore()
-        return _rate(self._env_step, seconds)
+        self._physics_s, self._physics_steps = 0.0, 0
+        rate = _rate(self._env_step, seconds)
+        self.env_physics = self._physics_steps / self._physics_s
+        return rate
+
+    def last_env_physics(self, _seconds: float) -> float:
+        """The physics rate inside the env row measured last (a row of the same round)."""
+        return self.env_physics
 
     def ceiling_batch(self, seconds: float) -> float:
         """Bare ``mujoco.batch`` steps of the same robots (same randomised models), constant
@@ -251,6 +270,7 @@ def run(cfg: BenchConfig, progress: Callable[[str], None] = print) -> dict:
                 "ceiling_rollout": rows.ceiling_rollout,
                 "ceiling_batch": rows.ceiling_batch,
                 "env": rows.env_rate,
+                "env_physics": rows.last_env_physics,
             },
             3 * cfg.seconds,
             rounds=3,
@@ -286,6 +306,7 @@ def run(cfg: BenchConfig, progress: Callable[[str], None] = print) -> dict:
         out["mujoco_warp_cpu_info"] = peer
     out["env/ceiling"] = out["env"] / out["ceiling"]
     out["env/naive"] = out["env"] / out["naive"]
+    out["env/env_physics"] = out["env"] / out["env_physics"]
     if "train" in out:
         out["train/ceiling"] = out["train"] / out["ceiling"]
     out["mujoco"] = mujoco.__version__
@@ -301,6 +322,7 @@ def table(result: dict) -> str:
         ("ceiling (rollout)", "ceiling_rollout"),
         ("ceiling (batch)", "ceiling_batch"),
         ("env", "env"),
+        ("env's physics", "env_physics"),
         ("ceiling, 1 thread", "ceiling_1thread"),
         ("env, 1 thread", "env_1thread"),
         ("naive", "naive"),
@@ -321,7 +343,9 @@ def table(result: dict) -> str:
     lines.append(
         "ratios: "
         + ", ".join(
-            f"{k} {result[k]:.3f}" for k in ("env/ceiling", "train/ceiling", "env/naive") if k in result
+            f"{k} {result[k]:.3f}"
+            for k in ("env/ceiling", "env/env_physics", "train/ceiling", "env/naive")
+            if k in result
         )
     )
     if "env_thread_scaling" in result:
