@@ -9,10 +9,11 @@ same edge and freshness rules), then the tracking kernel of the scored targets s
 the first seconds of an episode, the command's ramp, and the hold by seconds since the command
 reached its target.
 
-Measured on the from-scratch gallops of docs/training.md at a 5.6 m/s range (targets 4.2–5.6
-m/s scored), mean action, 128 robots for 30 s: the spine's score 0.59 with every randomisation,
-0.77 with the motor gains nominal, 0.88 with none; the rigid's 0.62 and 0.78. The gains (kp and kd
-each drawn from 0.5–2 × nominal, robot_lab's default) are what holds both under the threshold.
+Measured on the no-conditions gallops of docs/training.md at a 5.6 m/s range (targets from 4.2
+m/s scored), mean action, 128 robots for 30 s: the stiff-first spine at iteration 1097 scores 0.55
+with every randomisation, 0.74 with the motor gains nominal (``--without gains``) and 0.88 with no
+randomisation; the rigid at 456 scores 0.62, 0.81 and 0.91. The gains' draws (kp and kd each
+0.5–2 × nominal, robot_lab's default) are what hold both under the threshold.
 """
 
 from __future__ import annotations
