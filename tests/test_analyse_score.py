@@ -57,19 +57,29 @@ def test_without_the_start_every_scored_step_is_ramp_or_hold(run, tmp_path):
 def test_without_gains_every_robot_has_the_nominal_motors(run):
     from scheetah.analyse.score import ScoreConfig, _env_and_policy
 
-    gains = {}
-    for without in ((), ("gains",)):
-        env, _ = _env_and_policy(ScoreConfig(run=str(run), robots=4, without=without))
-        gains[without] = np.array(env.sim.expand("actuator_gainprm"))
-    nominal = np.array(env.sim.model.actuator_gainprm)
-    assert (gains[("gains",)] == nominal).all()
-    assert not (gains[()] == nominal).all()  # the run's draws, kp and kd each 0.5-2 x
+    def gains(**kw) -> np.ndarray:
+        env, _ = _env_and_policy(ScoreConfig(run=str(run), robots=4, **kw))
+        return np.array(env.sim.expand("actuator_gainprm")), np.array(env.sim.model.actuator_gainprm)
+
+    drawn, nominal = gains()
+    assert not (drawn == nominal).all()  # the run's draws, kp and kd each 0.5-2 x
+    assert (gains(without=("gains",))[0] == nominal).all()
+    assert (gains(set=("env.randomization.gains=false",))[0] == nominal).all()
+    narrow, _ = gains(set=("env.randomization.gain_scale=0.9,1.1",))
+    kp = narrow[:, :, 4] / nominal[:, 4]  # gainprm[4] is the motor's kp (envs.events)
+    assert 0.9 <= kp.min() and kp.max() <= 1.1 and kp.std() > 0
 
 
 def test_a_part_that_does_not_exist_is_one_line(run, capsys):
     assert main(["analyse", "score", str(run), "--without", "motors"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("scheetah analyse score: error: --without") and len(err.splitlines()) == 1
+
+
+def test_a_bad_set_is_one_line(run, capsys):
+    assert main(["analyse", "score", str(run), "--set", "env.randomization.gain_scale=2,1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "gain_scale" in err and len(err.splitlines()) == 1
 
 
 def test_a_run_without_a_checkpoint_is_one_line(run, tmp_path, capsys):

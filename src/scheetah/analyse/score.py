@@ -62,6 +62,9 @@ class ScoreConfig(C.Checked):
     """The first seconds of an episode, counted apart from the ramp and the hold."""
     without: tuple[str, ...] = ()
     """Randomisations or conditions to turn off, one per flag (gains, push, friction, ...)."""
+    set: tuple[str, ...] = field(default=(), metadata={"metavar": "KEY=VALUE"})
+    """A change to the run's config before the env is built, as ``scheetah train --set`` takes it
+    (``env.randomization.gain_scale=0.8,1.25``), one per flag."""
     noisy: bool = False
     """Draw the actions from the policy's noise, as training does (default: the mean action)."""
     seed: int = 1
@@ -74,6 +77,7 @@ def _env_and_policy(cfg: ScoreConfig):
     from scheetah import checkpoint
     from scheetah.envs.locomotion import LocomotionEnv
     from scheetah.errors import UserError
+    from scheetah.train import overrides
     from scheetah.train.run import Runner, load_run_config
 
     run = Path(cfg.run)
@@ -83,6 +87,8 @@ def _env_and_policy(cfg: ScoreConfig):
         raise UserError(f"{cfg.checkpoint or run}: no checkpoint (model_*.pt) to measure")
     if not task.env.commands.curriculum:
         raise UserError(f"{run}: its run has no curriculum to score")
+    for assignment in cfg.set:
+        task = overrides.apply(task, assignment)
     rand = replace(task.env.randomization, **{part: False for part in cfg.without})
     commands = replace(task.env.commands, curriculum_evaluators=0.0)  # every robot scored, as acted
     env_cfg = replace(task.env, num_envs=cfg.robots, threads=1, seed=cfg.seed, commands=commands,
@@ -178,6 +184,6 @@ def add_parser(asub, parser_class) -> None:
         description="The run's training env at the checkpoint's curriculum, driven with its mean action "
         "(or its noise): the forward score the curriculum computes (it grows the range at lin_threshold) "
         "and the tracking of the scored targets by phase (an episode's start, the command's ramp, the "
-        "hold by seconds held). --without turns randomisations or conditions off, one per flag, to see "
-        "which holds the score down.",
+        "hold by seconds held). --without turns randomisations or conditions off, one per flag, and --set "
+        "changes the run's config, to see what holds the score down.",
     )  # fmt: skip
