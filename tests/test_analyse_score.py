@@ -51,7 +51,7 @@ def test_without_the_start_every_scored_step_is_ramp_or_hold(run, tmp_path):
     phases = r["phases"]
     assert phases["first 0 s"]["share"] == 0.0
     assert sum(p["share"] for p in phases.values()) == pytest.approx(1.0)
-    assert phases["held 4-inf s"]["share"] == 0.0  # nothing is held 4 s within 1 s
+    assert phases["held 4+ s"]["share"] == 0.0  # nothing is held 4 s within 1 s
 
 
 def test_without_gains_every_robot_has_the_nominal_motors(run):

@@ -145,7 +145,8 @@ def measure(cfg: ScoreConfig) -> dict:
             phases.add("ramp", kernel, scored & ramp & ~start)
             for lo, hi in HELD_BINS:
                 inside = (phases.held > lo) & (phases.held <= hi)
-                phases.add(f"held {lo:g}-{hi:g} s", kernel, scored & ~ramp & ~start & inside)
+                label = f"held {lo:g}+ s" if hi == float("inf") else f"held {lo:g}-{hi:g} s"
+                phases.add(label, kernel, scored & ~ramp & ~start & inside)
     sums, counts = env.scorer.sums["lin"], env.scorer.counts["lin"]
     return {
         "range_m_s": c.lin_vel_x[1] * env.curriculum.lin_fraction,
