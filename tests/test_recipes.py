@@ -38,8 +38,8 @@ def test_a_recipe_runs_from_nothing_to_a_policy_folder(tmp_path, capsys, name, r
     for f in ("policy.onnx", "policy.json", "config.json", "curves.png", "training.json", "model_1.pt"):
         assert (policy / f).is_file(), f
     made = json.loads((policy / "training.json").read_text())
-    # 2 iterations x 64 robots x 24 control steps per stage
-    assert made == {**made, "recipe": name, "robot": robot, "seed": 0, "policy_steps": 2 * 64 * 24}
+    steps = len(rc.load(name).stages) * 2 * 64 * 24  # 2 iterations x 64 robots x 24 control steps a stage
+    assert made == {**made, "recipe": name, "robot": robot, "seed": 0, "policy_steps": steps}
     assert set(made["steps_to"]) <= {"2", "4", "6"} and made["hours"] >= 0
     assert json.loads((policy / "policy.json").read_text())["robot"] == robot
     readme = (policy / "README.md").read_text()
@@ -58,15 +58,16 @@ def _snapshot(folder: Path) -> dict[str, bytes]:
 
 
 def test_sigkill_in_the_second_stage_resumes_without_redoing_the_first(tmp_path):
-    """The turn recipe (the gallop's stage, then the turn from it) killed once its second stage has
-    begun: ``--resume`` finishes it, and the first stage's checkpoints stay as they were."""
+    """The turn recipe (the gallop recipe's two stages, then the turn from the second) killed once
+    its second stage has begun: ``--resume`` finishes it and the third, and the first stage's
+    checkpoints stay as they were."""
     cli = [sys.executable, "-m", "scheetah.cli", "train"]
     argv = [*cli, "--recipe", "turn", "--smoke", "--log-dir", str(tmp_path), "--no-progress"]
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     lines = []
     for line in proc.stdout:
         lines.append(line)
-        if line.startswith("stage 2/2"):
+        if line.startswith("stage 2/3"):
             proc.send_signal(signal.SIGKILL)
             break
     proc.wait(timeout=60)
@@ -79,11 +80,13 @@ def test_sigkill_in_the_second_stage_resumes_without_redoing_the_first(tmp_path)
         [*cli, "--resume", str(run), "--no-progress"], capture_output=True, text=True, timeout=600
     )
     assert done.returncode == 0, done.stderr[-2000:]
-    assert "stage 1/2" not in done.stdout and "stage 2/2" in done.stdout
+    assert "stage 1/3" not in done.stdout and "stage 2/3" in done.stdout and "stage 3/3" in done.stdout
     assert _snapshot(first) == before
-    second = json.loads((run / "02-turn" / "config.json").read_text())
-    assert second["init_from"] == str(first / "model_1.pt")  # the turn started from the gallop stage
-    assert json.loads((run / "policy" / "training.json").read_text())["policy_steps"] == 2 * (2 * 64 * 24)
+    second = json.loads((run / "02-conditions" / "config.json").read_text())
+    assert second["init_from"] == str(first / "model_1.pt")
+    third = json.loads((run / "03-turn" / "config.json").read_text())
+    assert third["init_from"] == str(run / "02-conditions" / "model_1.pt")  # the turn from the conditions
+    assert json.loads((run / "policy" / "training.json").read_text())["policy_steps"] == 3 * (2 * 64 * 24)
 
 
 def test_the_rigid_twin_gets_every_setting_but_the_spine_only_ones(tmp_path):
@@ -92,27 +95,43 @@ def test_the_rigid_twin_gets_every_setting_but_the_spine_only_ones(tmp_path):
     rigid = rc.stage_config(recipe, 0, "rigid", 0, False, tmp_path)
     assert spine.env.rewards["spine_undulation"].weight == 1.8
     assert spine.env.rewards["spine_undulation"].params["alpha"] == 0.03
-    assert "spine_undulation" not in rigid.env.rewards
+    assert (spine.env.spine_assist_stiffness, spine.env.spine_assist_hold) == (3000, 300)
+    assert "spine_undulation" not in rigid.env.rewards and rigid.env.spine_assist_stiffness == 0
     for cfg in (spine, rigid):  # the shared settings reach both
         assert (cfg.env.physics_dt, cfg.env.decimation, cfg.env.armature) == (0.0025, 8, None)  # models/'
-        assert cfg.env.randomization.latency and cfg.env.randomization.friction_range == (0.2, 1.0)
+        assert not cfg.env.randomization.latency and not cfg.env.randomization.gains  # a nominal robot
         assert cfg.iterations == 1500 and cfg.env.num_envs == 1024
-        assert cfg.ppo.max_noise_std == 0.5
-    assert len(recipe.stages[0].spine_only) == 2
+        assert cfg.ppo.max_noise_std == 0.5 and cfg.env.commands.curriculum_edge
+
+
+def test_the_conditions_stage_goes_on_from_the_gallop_with_its_optimizer_and_ranges(tmp_path):
+    recipe = rc.load("gallop")
+    assert [(s.name, s.start) for s in recipe.stages] == [("gallop", "scratch"), ("conditions", "gallop")]
+    first = rc.stage_dir(tmp_path, 0, recipe.stages[0])
+    first.mkdir(parents=True)
+    (first / "model_1500.pt").write_bytes(b"")  # where the gallop stage ends
+    for robot in ("spine", "rigid"):
+        cfg = rc.stage_config(recipe, 1, robot, 0, False, tmp_path)
+        assert cfg.init_from == str(first / "model_1500.pt") and cfg.init_optimizer and cfg.init_curriculum
+        r = cfg.env.randomization
+        assert r.latency and r.bumps and r.gains and r.friction_range == (0.2, 1.0)
+        assert cfg.env.commands.jump_fraction == 0.2 and cfg.env.spine_assist_stiffness == 0
+        assert ("spine_undulation" in cfg.env.rewards) == (robot == "spine")
 
 
 def test_turn_takes_the_gallop_recipe_stages_first():
     turn = rc.load("turn")
-    assert [s.name for s in turn.stages] == ["gallop", "turn"]
-    assert turn.stages[0] == rc.load("gallop").stages[0] and turn.stages[1].start == "gallop"
+    assert [s.name for s in turn.stages] == ["gallop", "conditions", "turn"]
+    assert turn.stages[:2] == rc.load("gallop").stages and turn.stages[2].start == "conditions"
 
 
 def test_list_recipes_prints_stages_and_budgets(capsys):
     assert main(["train", "--list-recipes"]) == 0
     out = capsys.readouterr().out
     assert "1. gallop: gallop, 1500 iterations x 1024 robots, from scratch" in out
-    assert "budget: 36.9 M policy steps per robot" in out  # 1500 x 1024 x 24
-    assert "2. turn: turn, 600 iterations x 1024 robots, from stage gallop" in out
+    assert "2. conditions: gallop, 600 iterations x 1024 robots, from stage gallop" in out
+    assert "budget: 51.6 M policy steps per robot" in out  # (1500 + 600) x 1024 x 24
+    assert "3. turn: turn, 600 iterations x 1024 robots, from stage conditions" in out
 
 
 @pytest.mark.parametrize(
