@@ -93,8 +93,16 @@ def _evil_run(run: Path, tmp_path: Path, marker: Path) -> Path:
         ["export", "{dir}", "--out", "{out}"],
         ["export", "{dir}", "--checkpoint", "{ckpt}", "--out", "{out}"],
         ["eval", "track", "--policy", "{dir}", "--robots", "1", "--seconds", "1", "--out", "{out}"],
+        ["analyse", "score", "{dir}", "--robots", "1", "--seconds", "1"],
     ],
-    ids=["init-from-file", "init-from-dir", "export", "export-checkpoint", "eval-track-run-dir"],
+    ids=[
+        "init-from-file",
+        "init-from-dir",
+        "export",
+        "export-checkpoint",
+        "eval-track-run-dir",
+        "analyse-score",
+    ],
 )
 def test_every_command_refuses_it(run, tmp_path, capsys, argv):
     marker = tmp_path / "MARKER"
