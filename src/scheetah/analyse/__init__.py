@@ -35,6 +35,37 @@ def measured(cls: type, measure: Callable, args: argparse.Namespace, **overrides
         raise UserError(str(exc)) from None
 
 
+def run_and_checkpoint(run: str, ckpt: str | None):
+    """A training run's task config (its config.json) and its checkpoint to measure (``ckpt``, or
+    the run's newest); none to measure is a one-line error."""
+    from pathlib import Path
+
+    from scheetah import checkpoint
+    from scheetah.errors import UserError
+    from scheetah.train.run import load_run_config
+
+    task = load_run_config(Path(run))
+    path = Path(ckpt) if ckpt else checkpoint.newest(Path(run))
+    if path is None or not path.is_file():
+        raise UserError(f"{ckpt or run}: no checkpoint (model_*.pt) to measure")
+    return task, path
+
+
+def restored(task, path):
+    """The env of ``task`` and a runner with the checkpoint at ``path`` loaded (its curriculum too)."""
+    import contextlib
+    import io
+
+    from scheetah.envs.locomotion import LocomotionEnv
+    from scheetah.train.run import Runner
+
+    with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the networks
+        env = LocomotionEnv(task.env)
+        runner = Runner(env, task, log_dir=None)
+    runner.restore(path)
+    return env, runner
+
+
 @dataclass(frozen=True)
 class OutputArgs:
     """What every analysis writes besides its printout (not part of the measurement's config)."""

@@ -16,8 +16,6 @@ quarter; the noisy figures carry about ±0.05 of sampling spread), the rigid 0.0
 
 from __future__ import annotations
 
-import contextlib
-import io
 import math
 from dataclasses import asdict, dataclass, field, replace
 
@@ -55,25 +53,12 @@ class NoiseConfig(C.Checked):
 
 
 def _policy(cfg: NoiseConfig):
-    from pathlib import Path
+    from scheetah.analyse import restored, run_and_checkpoint
 
-    from scheetah import checkpoint
-    from scheetah.envs.locomotion import LocomotionEnv
-    from scheetah.errors import UserError
-    from scheetah.train.run import Runner, load_run_config
-
-    run = Path(cfg.run)
-    task = load_run_config(run)
-    ckpt = Path(cfg.checkpoint) if cfg.checkpoint else checkpoint.newest(run)
-    if ckpt is None or not ckpt.is_file():
-        raise UserError(f"{cfg.checkpoint or run}: no checkpoint (model_*.pt) to measure")
+    task, ckpt = run_and_checkpoint(cfg.run, cfg.checkpoint)
     commands = replace(task.env.commands, lin_vel_x=(cfg.vx, cfg.vx), curriculum_start=1.0)
     env_cfg = replace(task.env, num_envs=cfg.robots, threads=1, seed=cfg.seed, commands=commands)
-    task = replace(task, env=env_cfg, init_from="")
-    with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the networks
-        env = LocomotionEnv(task.env)
-        runner = Runner(env, task, log_dir=None)
-    runner.restore(ckpt)
+    env, runner = restored(replace(task, env=env_cfg, init_from=""), ckpt)
     return env, runner.alg.get_policy()
 
 

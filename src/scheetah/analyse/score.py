@@ -18,8 +18,6 @@ randomisation; the rigid at 456 scores 0.62, 0.81 and 0.91. The gains' draws (kp
 
 from __future__ import annotations
 
-import contextlib
-import io
 from dataclasses import asdict, dataclass, field, fields, replace
 
 import torch
@@ -72,32 +70,20 @@ class ScoreConfig(C.Checked):
 
 
 def _env_and_policy(cfg: ScoreConfig):
-    from pathlib import Path
-
-    from scheetah import checkpoint
-    from scheetah.envs.locomotion import LocomotionEnv
+    from scheetah.analyse import restored, run_and_checkpoint
     from scheetah.errors import UserError
     from scheetah.train import overrides
-    from scheetah.train.run import Runner, load_run_config
 
-    run = Path(cfg.run)
-    task = load_run_config(run)
-    ckpt = Path(cfg.checkpoint) if cfg.checkpoint else checkpoint.newest(run)
-    if ckpt is None or not ckpt.is_file():
-        raise UserError(f"{cfg.checkpoint or run}: no checkpoint (model_*.pt) to measure")
+    task, ckpt = run_and_checkpoint(cfg.run, cfg.checkpoint)
     if not task.env.commands.curriculum:
-        raise UserError(f"{run}: its run has no curriculum to score")
+        raise UserError(f"{cfg.run}: its run has no curriculum to score")
     for assignment in cfg.set:
         task = overrides.apply(task, assignment)
     rand = replace(task.env.randomization, **{part: False for part in cfg.without})
     commands = replace(task.env.commands, curriculum_evaluators=0.0)  # every robot scored, as acted
     env_cfg = replace(task.env, num_envs=cfg.robots, threads=1, seed=cfg.seed, commands=commands,
                       randomization=rand)  # fmt: skip
-    task = replace(task, env=env_cfg, init_from="")
-    with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the networks
-        env = LocomotionEnv(task.env)
-        runner = Runner(env, task, log_dir=None)
-    runner.restore(ckpt)  # the checkpoint's curriculum comes with it
+    env, runner = restored(replace(task, env=env_cfg, init_from=""), ckpt)  # the checkpoint's curriculum too
     env.reset()  # every robot starts an episode under the restored range
     return env, runner.alg.get_policy()
 
